@@ -1,0 +1,11 @@
+"""auvsym: symbolic equations of motion, generated code and docking optimal control for torpedo AUVs
+with cross-tunnel thrusters (REMUS 100, Taylor 2017)."""
+
+from .errors import AuvsymError, UnitError, VehicleError
+from .model import Model, ModelOptions, build_model
+from .vehicle import Entry, Vehicle, bundled_vehicles, load_vehicle
+
+__version__ = "0.1.0"
+
+__all__ = ["AuvsymError", "UnitError", "VehicleError", "Model", "ModelOptions", "build_model", "Entry",
+           "Vehicle", "bundled_vehicles", "load_vehicle", "__version__"]

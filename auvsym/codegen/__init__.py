@@ -1,0 +1,5 @@
+"""From the SymPy Model to fast numerical code: CasADi functions, generated C, compiled and cached."""
+
+from .translate import casadi_functions, to_casadi
+
+__all__ = ["casadi_functions", "to_casadi"]

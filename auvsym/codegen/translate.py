@@ -1,0 +1,131 @@
+"""Exact translation of the Model's SymPy expressions into CasADi SX (no re-derivation).
+
+The expression tree is walked node by node; every SymPy operation the Model uses maps to one CasADi
+operation, and anything else is an error rather than a silent approximation.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import sympy as sp
+
+__all__ = ["to_casadi", "casadi_functions", "CasadiModel"]
+
+_UNARY = {
+    sp.sin: ca.sin, sp.cos: ca.cos, sp.tan: ca.tan, sp.Abs: ca.fabs, sp.sign: ca.sign,
+    sp.exp: ca.exp, sp.log: ca.log, sp.tanh: ca.tanh, sp.sqrt: ca.sqrt,
+}
+
+
+def to_casadi(expr: sp.Expr, mapping: dict[sp.Symbol, ca.SX], _memo: dict | None = None) -> ca.SX:
+    """Translate one SymPy expression; ``mapping`` gives the SX for each free symbol."""
+    memo = {} if _memo is None else _memo
+    if expr in memo:
+        return memo[expr]
+    if expr.is_Symbol:
+        try:
+            result = mapping[expr]
+        except KeyError:
+            raise ValueError(f"symbol {expr} has no CasADi counterpart") from None
+    elif expr.is_Integer or expr.is_Rational or expr.is_Float:
+        result = ca.SX(float(expr))
+    elif expr is sp.pi:
+        result = ca.SX(ca.pi)
+    elif expr.is_Add:
+        args = [to_casadi(a, mapping, memo) for a in expr.args]
+        result = args[0]
+        for a in args[1:]:
+            result = result + a
+    elif expr.is_Mul:
+        args = [to_casadi(a, mapping, memo) for a in expr.args]
+        result = args[0]
+        for a in args[1:]:
+            result = result * a
+    elif expr.is_Pow:
+        base, exponent = expr.args
+        b = to_casadi(base, mapping, memo)
+        if exponent.is_Integer:
+            k = int(exponent)
+            result = _integer_power(b, abs(k))
+            if k < 0:
+                result = 1 / result
+        elif exponent == sp.Rational(1, 2):
+            result = ca.sqrt(b)
+        else:
+            result = b ** to_casadi(exponent, mapping, memo)
+    elif expr.func in _UNARY:
+        result = _UNARY[expr.func](to_casadi(expr.args[0], mapping, memo))
+    elif isinstance(expr, sp.Piecewise):
+        result = None
+        for value, condition in reversed(expr.args):
+            v = to_casadi(value, mapping, memo)
+            result = v if condition is sp.true else ca.if_else(_condition(condition, mapping, memo), v, result)
+    elif isinstance(expr, (sp.Max, sp.Min)):
+        op = ca.fmax if isinstance(expr, sp.Max) else ca.fmin
+        args = [to_casadi(a, mapping, memo) for a in expr.args]
+        result = args[0]
+        for a in args[1:]:
+            result = op(result, a)
+    else:
+        raise ValueError(f"no CasADi translation for SymPy {expr.func.__name__}: {expr}")
+    memo[expr] = result
+    return result
+
+
+def _integer_power(b, k: int):
+    if k == 0:
+        return ca.SX(1.0)
+    if k == 1:
+        return b
+    if k == 2:
+        return b * b
+    return ca.power(b, k)
+
+
+def _condition(cond, mapping, memo):
+    lhs, rhs = (to_casadi(a, mapping, memo) for a in cond.args)
+    ops = {sp.StrictGreaterThan: lambda a, b: a > b, sp.GreaterThan: lambda a, b: a >= b,
+           sp.StrictLessThan: lambda a, b: a < b, sp.LessThan: lambda a, b: a <= b}
+    return ops[type(cond)](lhs, rhs)
+
+
+class CasadiModel:
+    """CasADi SX symbols and expressions of a Model: ``x, u, p`` and ``xdot = f(x, u, p)``."""
+
+    def __init__(self, model):
+        self.model = model
+        self.x = ca.SX.sym("x", len(model.state_names))
+        self.u = ca.SX.sym("u", len(model.input_names))
+        self.p = ca.SX.sym("p", len(model.param_names))
+        mapping = {}
+        for matrix, vector in ((model.states, self.x), (model.inputs, self.u), (model.params, self.p)):
+            for i, symbol in enumerate(matrix):
+                mapping[symbol] = vector[i]
+        memo: dict = {}
+        n = model.mass_matrix.shape[0]
+        mass = ca.SX(n, n)
+        for i in range(n):
+            for j in range(n):
+                if model.mass_matrix[i, j] != 0:
+                    mass[i, j] = to_casadi(model.mass_matrix[i, j], mapping, memo)
+        forcing = ca.vertcat(*[to_casadi(e, mapping, memo) for e in model.forcing])
+        kinematics = ca.vertcat(*[to_casadi(e, mapping, memo) for e in model.kinematics])
+        self.mass = mass
+        self.forcing = forcing
+        self.xdot = ca.vertcat(ca.solve(mass, forcing), kinematics)
+
+
+def casadi_functions(model) -> dict[str, ca.Function]:
+    """The Model as CasADi Functions (SX virtual machine): ``ode(x, u, p) -> xdot`` and Jacobians.
+
+    Returns
+    -------
+    dict
+        ``ode``: (x, u, p) -> xdot; ``jacobians``: (x, u, p) -> (A = df/dx, B = df/du).
+    """
+    cm = CasadiModel(model)
+    names = dict(input_names=["x", "u", "p"])
+    ode = ca.Function("ode", [cm.x, cm.u, cm.p], [cm.xdot], names["input_names"], ["xdot"])
+    jac = ca.Function("jacobians", [cm.x, cm.u, cm.p], [ca.jacobian(cm.xdot, cm.x), ca.jacobian(cm.xdot, cm.u)],
+                      names["input_names"], ["A", "B"])
+    return {"ode": ode, "jacobians": jac}

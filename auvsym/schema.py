@@ -1,0 +1,47 @@
+"""The vehicle-table schema: which keys exist, their group, units, LaTeX symbol and bounds."""
+
+from __future__ import annotations
+
+import difflib
+import functools
+import tomllib
+from dataclasses import dataclass
+from importlib import resources
+
+__all__ = ["KeySpec", "schema", "groups", "closest"]
+
+CONFIDENCE_LEVELS = ("high", "medium", "low", "placeholder")
+
+
+@dataclass(frozen=True)
+class KeySpec:
+    """What one vehicle-table key means and which values it accepts."""
+
+    key: str
+    group: str
+    units: str
+    symbol: str
+    meaning: str
+    kind: str = "scalar"  # "scalar" or "range" ([min, max])
+    bound: str | None = None  # "positive", "nonnegative" or None
+    default: float | None = None
+    required: bool = False
+
+
+@functools.cache
+def schema() -> dict[str, KeySpec]:
+    """All keys, in the schema file's order (which is the order `vehicle show` prints)."""
+    text = resources.files("auvsym").joinpath("data/schema.toml").read_text(encoding="utf-8")
+    return {key: KeySpec(key=key, **fields) for key, fields in tomllib.loads(text).items()}
+
+
+@functools.cache
+def groups() -> tuple[str, ...]:
+    """Group names in schema order."""
+    return tuple(dict.fromkeys(spec.group for spec in schema().values()))
+
+
+def closest(word: str, candidates) -> str:
+    """A ' (did you mean ...?)' hint, or '' when nothing is close."""
+    match = difflib.get_close_matches(word, list(candidates), n=1, cutoff=0.6)
+    return f" (did you mean {match[0]!r}?)" if match else ""
