@@ -167,21 +167,18 @@ def test_steady_surge_speed_from_force_balance(model3):
 
 def test_equal_vctt_commands_cancel_the_pitch_moment(model6):
     x = _state(model6, u=0.0)
-    base = model6.rhs(x, _inputs(model6))
-    both = model6.rhs(x, _inputs(model6, n_vctt_fwd=4000, n_vctt_aft=4000))
-    fwd = model6.rhs(x, _inputs(model6, n_vctt_fwd=4000))
     v = model6.vehicle
-    # Equal commands: a pure heave force of 2 F_down, no pitch moment (seed eqs. 2.15-2.16).
-    delta = both - base
-    assert delta[2] > 0
-    heave_force = 2 * v["k_down"] * 4000**2
-    m = np.array([[v["m"] - v["Zwdot"], -v["Zqdot"]], [-v["Mwdot"], v["Iyy"] - v["Mqdot"]]])
-    # The u-q coupling through m zg is present, so compare through the full solve with only Z applied.
-    expected = np.linalg.solve(_mass_uwq(v), [0, heave_force, 0])
-    np.testing.assert_allclose(delta[[0, 2, 4]], expected, rtol=1e-10)
-    assert m.shape == (2, 2)
-    # The forward thruster alone pushes the nose down (pitch acceleration negative for +z force forward).
-    assert (fwd - base)[4] < 0
+    base = model6.rhs(x, _inputs(model6))
+    both = model6.rhs(x, _inputs(model6, n_vctt_fwd=4000, n_vctt_aft=4000)) - base
+    fwd = model6.rhs(x, _inputs(model6, n_vctt_fwd=4000)) - base
+    # Equal commands: a pure heave force of 2 F_down and no pitch moment (seed eqs. 2.11, 2.15-2.16).
+    expected = np.linalg.solve(_mass_uwq(v), [0, 2 * v["k_down"] * 4000**2, 0])
+    np.testing.assert_allclose(both[[0, 2, 4]], expected, rtol=1e-10)
+    # The forward thruster alone: force F at x_fwd gives M = -x_fwd F (nose down for a downward push).
+    force = v["k_down"] * 4000**2
+    expected = np.linalg.solve(_mass_uwq(v), [0, force, -v["x_ctt_fwd"] * force])
+    np.testing.assert_allclose(fwd[[0, 2, 4]], expected, rtol=1e-10)
+    assert fwd[4] < 0
 
 
 def _mass_uwq(v):
@@ -204,15 +201,17 @@ def test_ctt_up_down_asymmetry_is_exact(model3):
 
 
 def test_differential_hctt_yaws_in_hover(model6):
-    x = np.zeros(12)
-    xdot = model6.rhs(x, _inputs(model6, n_hctt_fwd=3000, n_hctt_aft=-3000))
     v = model6.vehicle
+    base = model6.rhs(np.zeros(12), _inputs(model6))
+    xdot = model6.rhs(np.zeros(12), _inputs(model6, n_hctt_fwd=3000, n_hctt_aft=-3000)) - base
     force = v["k_hctt"] * 3000**2
-    # Forward thruster pushes the bow to starboard, aft pushes the stern to port: yaw to starboard.
+    # Bow pushed to starboard, stern to port: no net sway force, yaw moment x_fwd F - x_aft F > 0.
+    mass_vr = np.array([[v["m"] - v["Yvdot"], v["m"] * v["xg"] - v["Yrdot"]],
+                        [v["m"] * v["xg"] - v["Nvdot"], v["Izz"] - v["Nrdot"]]])
+    expected = np.linalg.solve(mass_vr, [0.0, (v["x_ctt_fwd"] - v["x_ctt_aft"]) * force])
+    np.testing.assert_allclose(xdot[[model6.state_index("v"), model6.state_index("r")]], expected, rtol=1e-10)
     assert xdot[model6.state_index("r")] > 0
-    assert abs(xdot[model6.state_index("v")]) < 0.1 * abs(xdot[model6.state_index("r")])
-    yaw_moment = v["x_ctt_fwd"] * force - v["x_ctt_aft"] * force
-    assert yaw_moment > 0
+    np.testing.assert_allclose(xdot[[0, 2, 4]], 0, atol=1e-15)  # the vertical plane is untouched
 
 
 def test_direct_force_inputs(cavr):
