@@ -26,8 +26,17 @@ class VehicleError(AuvsymError, ValueError):
         self.problem = problem
         self.file = file
         self.key = key
-        where = ": ".join(part for part in (file, key) if part)
+        where = ": ".join(_printable(part) for part in (file, key) if part)
         super().__init__(f"{where}: {problem}" if where else problem)
+
+
+def _printable(text: str, limit: int = 100) -> str:
+    """``text`` for a one-line message: control characters escaped, long names shortened."""
+    text = str(text)
+    if text.isprintable() and len(text) <= limit:
+        return text
+    shown = repr(text[:limit])[1:-1]
+    return shown + (f"... ({len(text)} characters)" if len(text) > limit else "")
 
 
 class UnitError(AuvsymError, ValueError):

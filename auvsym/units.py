@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import functools
+import re
 
 from .errors import UnitError
 
 __all__ = ["convert"]
 
 _MAX_UNIT_LENGTH = 64
+_MAX_EXPONENT = 12
+_TOKEN = re.compile(r"\s*(?:(?P<name>[A-Za-z_][A-Za-z_0-9]*)|(?P<number>[0-9]+(?:\.[0-9]+)?)|(?P<op>\*\*|[-*/^()]))")
+_POWER = ("^", "**")
 
 
 @functools.cache
@@ -20,10 +24,41 @@ def _registry():
     return registry
 
 
+def _check_syntax(units: str) -> None:
+    """Accept unit names, ``*``, ``/``, parentheses, a leading ``1`` and small integer powers only.
+
+    pint evaluates arithmetic in unit strings; a chain such as ``9^9^9`` would run for ever, so
+    anything beyond products and quotients of units with exponents up to 12 is refused first.
+    """
+    rule = (f"units {units!r} may contain only unit names, '*', '/', parentheses and integer powers "
+            f"'^n' with |n| <= {_MAX_EXPONENT}")
+    tokens, position = [], 0
+    stripped = units.rstrip()
+    while position < len(stripped):
+        match = _TOKEN.match(stripped, position)
+        if not match:
+            raise UnitError(rule)
+        tokens.append((match.lastgroup, match.group(match.lastgroup)))
+        position = match.end()
+    for i, (kind, text) in enumerate(tokens):
+        previous = tokens[i - 1][1] if i else None
+        following = tokens[i + 1][1] if i + 1 < len(tokens) else None
+        if text == "-" and previous not in _POWER:
+            raise UnitError(rule)
+        if kind == "number":
+            exponent = previous in _POWER or (previous == "-" and i >= 2 and tokens[i - 2][1] in _POWER)
+            if exponent and (float(text) != int(float(text)) or float(text) > _MAX_EXPONENT or following in _POWER):
+                raise UnitError(rule)
+            if not exponent and text != "1":
+                raise UnitError(rule)
+
+
 def _parse(units: str):
     if not isinstance(units, str) or not units.strip() or len(units) > _MAX_UNIT_LENGTH:
         raise UnitError(f"units must be a non-empty string of at most {_MAX_UNIT_LENGTH} characters")
     text = "dimensionless" if units.strip() == "-" else units
+    if text != "dimensionless":
+        _check_syntax(text)
     try:
         parsed = _registry().parse_expression(text.replace("^", "**"))
     except Exception as exc:  # pint raises many types for bad text; all mean "not a unit"
@@ -57,7 +92,12 @@ def convert(value: float, units: str, target: str) -> float:
         return value
     source_units, target_units = _parse(units), _parse(target)
     registry = _registry()
-    quantity = registry.Quantity(value, source_units)
-    if not quantity.is_compatible_with(target_units):
+    try:
+        quantity = registry.Quantity(value, source_units)
+        compatible = quantity.is_compatible_with(target_units)
+        converted = float(quantity.to(target_units).magnitude) if compatible else None
+    except Exception as exc:  # pint: offset units in products, overflow, ...; all mean "cannot convert"
+        raise UnitError(f"cannot convert {units!r} to {target!r} ({type(exc).__name__})") from None
+    if converted is None:
         raise UnitError(f"units {units!r} do not match the expected {target!r}")
-    return float(quantity.to(target_units).magnitude)
+    return converted

@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import math
+import numbers
+import os
 import re
 import tomllib
-from dataclasses import dataclass, field, replace
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -79,7 +82,7 @@ class Vehicle:
     def get(self, key: str, default=None):
         return self.entries[key].value if key in self.entries else default
 
-    def with_overrides(self, **overrides) -> "Vehicle":
+    def with_overrides(self, **overrides) -> Vehicle:
         """A new vehicle with some entries replaced; derived entries follow their inputs.
 
         Each override is a number (or ``[min, max]``), or a mapping with ``value`` and optionally
@@ -139,6 +142,9 @@ def load_vehicle(name_or_path: str | Path, **overrides) -> Vehicle:
 
 def _locate(name_or_path: str | Path, relative_to: Path | None = None) -> tuple[str, str]:
     """Return (text, label) of a bundled vehicle or a file."""
+    if not isinstance(name_or_path, (str, os.PathLike)) or isinstance(os.fspath(name_or_path), bytes):
+        raise VehicleError(f"a vehicle is a bundled name or a file path (str or Path), got "
+                           f"{type(name_or_path).__name__}")
     text_name = str(name_or_path)
     if _NAME.fullmatch(text_name) and text_name in bundled_vehicles():
         resource = resources.files("auvsym").joinpath(f"vehicles/{text_name}.toml")
@@ -146,16 +152,21 @@ def _locate(name_or_path: str | Path, relative_to: Path | None = None) -> tuple[
     path = Path(name_or_path)
     if relative_to is not None and not path.is_absolute():
         path = relative_to / path
-    if not path.is_file():
-        hint = closest(text_name, bundled_vehicles())
-        raise VehicleError(f"no bundled vehicle or file of this name{hint}; bundled: "
-                           f"{', '.join(bundled_vehicles())}", file=str(name_or_path))
-    if path.stat().st_size > _MAX_FILE_BYTES:
-        raise VehicleError(f"file is larger than {_MAX_FILE_BYTES} bytes", file=str(path))
     try:
+        if not path.is_file():
+            hint = closest(text_name, bundled_vehicles())
+            raise VehicleError(f"no bundled vehicle or file of this name{hint}; bundled: "
+                               f"{', '.join(bundled_vehicles())}", file=text_name)
+        if path.stat().st_size > _MAX_FILE_BYTES:
+            raise VehicleError(f"file is larger than {_MAX_FILE_BYTES} bytes", file=str(path))
         return path.read_text(encoding="utf-8"), str(path)
     except UnicodeDecodeError as exc:
         raise VehicleError(f"not UTF-8 text ({exc.reason} at byte {exc.start})", file=str(path)) from None
+    except (OSError, ValueError) as exc:  # too long a name, no permission, a NUL byte, ...
+        if isinstance(exc, VehicleError):
+            raise
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise VehicleError(f"cannot read the file ({reason})", file=text_name) from None
 
 
 def _read_with_bases(name_or_path, depth: int, relative_to: Path | None = None):
@@ -167,6 +178,8 @@ def _read_with_bases(name_or_path, depth: int, relative_to: Path | None = None):
         document = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise VehicleError(f"not valid TOML: {exc}", file=label) from None
+    except RecursionError:
+        raise VehicleError("not a vehicle table: arrays or tables nested too deeply", file=label) from None
     meta, entries = _parse_document(document, label)
     raw: dict[str, dict] = {}
     if "base" in meta:
@@ -205,18 +218,28 @@ def _parse_document(document: dict, label: str) -> tuple[dict, dict[str, dict]]:
         for key, item in table.items():
             where = f"{group}.{key}"
             if key not in specs:
-                raise VehicleError(f"unknown key{closest(key, specs)}", file=label, key=where)
+                raise VehicleError(_unknown_key(key), file=label, key=where)
             if specs[key].group != group:
                 raise VehicleError(f"belongs in [{specs[key].group}], not [{group}]", file=label, key=where)
             entries[key] = _parse_entry(item, specs[key], label, where)
     return meta, entries
 
 
+def _unknown_key(key: str) -> str:
+    """The message for a key the schema does not have: a hint, or why it cannot be a coefficient at all."""
+    if not isinstance(key, str) or not _NAME.fullmatch(key):
+        return ("is not a coefficient name: keys are identifiers in SNAME shorthand such as Xuu or Zwdot "
+                "(see `auvsym vehicle show` for all of them)")
+    return f"unknown key{closest(key, schema())}"
+
+
 def _parse_entry(item: Any, spec: KeySpec, label: str, where: str) -> dict:
-    if not isinstance(item, dict):
+    if not isinstance(item, Mapping):
         raise VehicleError("must be a table with value (or derived = true), units, source and confidence",
                            file=label, key=where)
     for name in item:
+        if not isinstance(name, str):
+            raise VehicleError(f"field names must be strings, got {type(name).__name__}", file=label, key=where)
         if name not in _ENTRY_FIELDS:
             raise VehicleError(f"unknown field{closest(name, _ENTRY_FIELDS)}; allowed: {', '.join(_ENTRY_FIELDS)}",
                                file=label, key=f"{where}.{name}")
@@ -248,9 +271,13 @@ def _parse_entry(item: Any, spec: KeySpec, label: str, where: str) -> dict:
 
 
 def _number(value: Any, label: str, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    # numbers.Real admits numpy scalars from Python overrides; bool is an int but never a coefficient.
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise VehicleError(f"must be a number, got {type(value).__name__}", file=label, key=where)
-    number = float(value)
+    try:
+        number = float(value)
+    except OverflowError:
+        raise VehicleError("is too large to be a float", file=label, key=where) from None
     if not math.isfinite(number):
         raise VehicleError(f"must be finite, got {value!r}", file=label, key=where)
     return number
@@ -282,7 +309,7 @@ def _apply_overrides(raw: dict[str, dict], overrides: Mapping[str, Any]) -> dict
     specs = schema()
     for key, given in overrides.items():
         if key not in specs:
-            raise VehicleError(f"unknown key{closest(key, specs)}", file="overrides", key=key)
+            raise VehicleError(_unknown_key(key), file="overrides", key=key)
         item = dict(given) if isinstance(given, Mapping) else {"value": given}
         previous = raw.get(key)
         item.setdefault("units", specs[key].units)
@@ -327,7 +354,10 @@ def _resolve(raw: Mapping[str, dict], *, name: str, title: str, description: str
                                file=origin)
         derivation = DERIVATIONS[key]
         args = [value_of(dep, chain + (key,)) for dep in derivation.inputs]
-        result = float(derivation.function(*args))
+        try:
+            result = float(derivation.function(*args))
+        except ArithmeticError:  # division by a zero input, overflow of a square
+            result = math.nan
         if not math.isfinite(result):
             raise VehicleError(f"formula {derivation.formula} gives a non-finite value", file=item["origin"],
                                key=f"{specs[key].group}.{key}")
@@ -359,7 +389,11 @@ def _check_physics(entries: Mapping[str, Entry], raw: Mapping[str, dict], origin
             raise VehicleError(f"must be > 0, got {entry.value}", file=file, key=where)
         if bound == "nonnegative" and min(values) < 0:
             raise VehicleError(f"must be >= 0, got {entry.value}", file=file, key=where)
-    mass = mass_matrix(entries)
+    with np.errstate(over="ignore", invalid="ignore"):
+        mass = mass_matrix(entries)
+    if not np.isfinite(mass).all():
+        raise VehicleError("the mass matrix M_RB - M_A has non-finite entries: m, the inertias, the CG offset or "
+                           "the added-mass coefficients are too large", file=origin)
     eigenvalues = np.linalg.eigvalsh(0.5 * (mass + mass.T))
     if eigenvalues.min() <= 0:
         raise VehicleError("the mass matrix M_RB - M_A is not positive definite (smallest eigenvalue "
