@@ -7,10 +7,10 @@ import sys
 
 from .. import __version__
 from ..errors import AuvsymError
-from . import equations, reynolds, sensitivity, vehicle
+from . import docs, equations, reynolds, sensitivity, vehicle
 
 #: Command modules, in --help order. A new command adds its module here.
-COMMANDS = [vehicle, equations, reynolds, sensitivity]
+COMMANDS = [vehicle, equations, docs, reynolds, sensitivity]
 
 
 def build_parser() -> argparse.ArgumentParser:
