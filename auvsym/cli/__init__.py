@@ -1,4 +1,9 @@
-"""The ``auvsym`` command line: one module per command group, each with a ``register(subparsers)``."""
+"""The ``auvsym`` command line: one module per command group, each with a ``register(subparsers)``.
+
+Every failure ends as one line on standard error, ``auvsym COMMAND: error: ...``, and a non-zero exit
+code (2: bad input or usage, 3: an internal error, 130: interrupted); ``--debug`` (before or after the
+command) shows the traceback instead.
+"""
 
 from __future__ import annotations
 
@@ -9,12 +14,40 @@ from .. import __version__
 from ..errors import AuvsymError
 from . import docs, equations, reynolds, sensitivity, vehicle
 
+__all__ = ["COMMANDS", "build_parser", "main"]
+
 #: Command modules, in --help order. A new command adds its module here.
 COMMANDS = [vehicle, equations, docs, reynolds, sensitivity]
 
+EXIT_USAGE = 2
+EXIT_INTERNAL = 3
+EXIT_INTERRUPTED = 130
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports a usage error as one line (and lets :func:`main` return the code)."""
+
+    def error(self, message: str):
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {_one_line(message)} (see {self.prog} --help)\n")
+
+
+def _one_line(message) -> str:
+    return " ".join(str(message).split())
+
+
+def _add_debug(parser: argparse.ArgumentParser) -> None:
+    """Accept ``--debug`` after the command too (``auvsym sensitivity NAME --debug``)."""
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for subparser in action.choices.values():
+                subparser.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                                       help="show the full traceback on errors")
+                _add_debug(subparser)
+
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    """The ``auvsym`` argument parser with every command of :data:`COMMANDS`."""
+    parser = _Parser(
         prog="auvsym",
         description="Symbolic AUV models with cross-tunnel thrusters: vehicle tables, equations of motion, "
                     "generated code, simulation, linear models and docking optimal control.")
@@ -23,26 +56,37 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for module in COMMANDS:
         module.register(sub)
+    _add_debug(parser)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line with ``argv`` (default ``sys.argv[1:]``) and return the exit code."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # usage errors, --help and --version
+        return exc.code if isinstance(exc.code, int) else EXIT_USAGE
     if not getattr(args, "run", None):
         parser.print_help()
         return 1
     try:
         return int(args.run(args) or 0)
+    except KeyboardInterrupt:
+        print(f"auvsym {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except (AuvsymError, ValueError, KeyError, OSError) as exc:
         if args.debug:
             raise
         message = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
-        print(f"auvsym {args.command}: error: {message}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"auvsym {args.command}: interrupted", file=sys.stderr)
-        return 130
+        print(f"auvsym {args.command}: error: {_one_line(message)}", file=sys.stderr)
+        return EXIT_USAGE
+    except Exception as exc:  # a bug: still one line, with the way to the traceback
+        if args.debug:
+            raise
+        print(f"auvsym {args.command}: internal error: {type(exc).__name__}: {_one_line(exc)} "
+              "(run with --debug for the traceback and please report it)", file=sys.stderr)
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":  # pragma: no cover
