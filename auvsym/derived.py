@@ -6,8 +6,8 @@ and records it in the entry, so changing an input (``Cd``) moves the result (``X
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 __all__ = ["Derivation", "DERIVATIONS"]
 

@@ -24,7 +24,8 @@ __all__ = ["model_documentation", "BUILDERS", "builder_of"]
 
 #: Which code builds a term of each kind: "module:function" (3DOF, 6DOF). Resolved by import when used.
 BUILDERS: dict[str, tuple[str, str]] = {
-    "hydrostatic": ("auvsym.equations.hydrostatics:hydrostatics_3dof", "auvsym.equations.hydrostatics:hydrostatics_6dof"),
+    "hydrostatic": ("auvsym.equations.hydrostatics:hydrostatics_3dof",
+                    "auvsym.equations.hydrostatics:hydrostatics_6dof"),
     "hydrodynamic": ("auvsym.equations.hydrodynamics:TERMS_3DOF", "auvsym.equations.hydrodynamics:TERMS_6DOF"),
     "added mass": ("auvsym.model:_build_3dof", "auvsym.model:_build_6dof"),
     "rigid body": ("auvsym.model:_build_3dof", "auvsym.equations.rigid_body:coriolis_from_mass"),
@@ -60,7 +61,7 @@ def _resolve(target: str) -> str:
 
 
 def builder_of(term: ModelTerm, dof: int) -> str:
-    """The code location that builds ``term`` (see :data:`BUILDERS`)."""
+    """The code location that builds ``term`` in a model of ``dof`` degrees of freedom (see :data:`BUILDERS`)."""
     if term.kind not in BUILDERS:
         raise KeyError(f"term kind {term.kind!r} has no entry in auvsym.docs.BUILDERS")
     target = _SPECIAL.get((term.kind, term.equation), BUILDERS[term.kind][0 if dof == 3 else 1])

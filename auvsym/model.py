@@ -11,9 +11,11 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass, field
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 import sympy as sp
+from numpy.typing import ArrayLike
 
 from .equations import actuators as act
 from .equations.hydrodynamics import PRINTED_3DOF_OMITS, TERMS_3DOF, TERMS_6DOF
@@ -114,27 +116,34 @@ class Model:
     # ------------------------------------------------------------------ names and values
     @property
     def dof(self) -> int:
+        """Degrees of freedom, 3 or 6."""
         return self.options.dof
 
     @property
     def velocity_names(self) -> tuple[str, ...]:
+        """The body-velocity states, the rows and columns of ``mass_matrix`` (``u v w p q r`` or ``u w q``)."""
         return self.state_names[: self.mass_matrix.shape[0]]
 
     @property
     def actuator_names(self) -> tuple[str, ...]:
+        """The actuator inputs among ``input_names`` (propeller, fins, CTTs)."""
         return tuple(n for n in self.input_names if n in ACTUATORS[self.dof])
 
     @property
     def current_names(self) -> tuple[str, ...]:
+        """The NED ocean-current inputs among ``input_names`` [m/s]."""
         return tuple(n for n in self.input_names if n in CURRENTS[self.dof])
 
     def state_index(self, name: str) -> int:
+        """Position of the state called ``name`` in ``state_names`` (KeyError listing the states if unknown)."""
         return _index(self.state_names, name, "state")
 
     def input_index(self, name: str) -> int:
+        """Position of the input called ``name`` in ``input_names``."""
         return _index(self.input_names, name, "input")
 
     def param_index(self, name: str) -> int:
+        """Position of the parameter called ``name`` in ``param_names``."""
         return _index(self.param_names, name, "parameter")
 
     def param_values(self, vehicle: Vehicle | None = None) -> np.ndarray:
@@ -150,7 +159,7 @@ class Model:
         rest = sp.lambdify(args, [self.forcing, self.kinematics], "numpy", cse=True)
         return mass, rest
 
-    def rhs(self, x, u, p=None) -> np.ndarray:
+    def rhs(self, x: ArrayLike, u: ArrayLike, p: ArrayLike | None = None) -> np.ndarray:
         """State derivative from the SymPy expressions (slow reference path; use generated code for speed).
 
         Parameters
@@ -190,20 +199,23 @@ class Model:
                 continue
             lhs = sum((self.mass_matrix[i, j] * nu_dot[j] for j in range(n_nu)), sp.Integer(0))
             out[_EQUATION_NAMES[row]] = sp.Eq(lhs, self.forcing[i].subs(zero))
-        for name, expr in zip(self.state_names[n_nu:], self.kinematics):
+        for name, expr in zip(self.state_names[n_nu:], self.kinematics, strict=True):
             if name not in self.inert_states:
                 out[name] = sp.Eq(sp.Symbol(f"{name}_dot", real=True), expr.subs(zero))
         return out
 
     def latex(self, show_current: bool = False) -> dict[str, str]:
-        """Each equation as LaTeX, keyed like :meth:`equations`, with the table's symbols (``X_{u|u|}``)."""
+        """Each equation as LaTeX, keyed like :meth:`equations`, with the table's symbols (``X_{u|u|}``).
+
+        ``show_current`` as in :meth:`equations`.
+        """
         equations = self.equations(show_current)
         symbols = set().union(*(eq.free_symbols for eq in equations.values()))
         names = latex_names(symbols)
         return {name: sp.latex(eq, symbol_names=names) for name, eq in equations.items()}
 
     def text(self, show_current: bool = False) -> dict[str, str]:
-        """Each equation as plain text, keyed like :meth:`equations`."""
+        """Each equation as plain text, keyed like :meth:`equations` (``show_current`` likewise)."""
         return {name: f"{eq.lhs} = {eq.rhs}" for name, eq in self.equations(show_current).items()}
 
 
@@ -224,7 +236,7 @@ def _vector(value, size, name) -> np.ndarray:
 # ====================================================================== assembly
 
 
-def build_model(vehicle: Vehicle, dof: int = 6, roll: str = "locked", **options) -> Model:
+def build_model(vehicle: Vehicle, dof: int = 6, roll: str = "locked", **options: Any) -> Model:
     """Build the symbolic equations of motion of ``vehicle``.
 
     Parameters
@@ -300,7 +312,7 @@ def _build_6dof(vehicle: Vehicle, opts: ModelOptions) -> Model:
                           p=s.p, q=s.q, r=s.r, delta_s=a.delta_s, delta_r=a.delta_r)
 
     out = _Collector(_ROWS6)
-    for row, expr in zip(_ROWS6, hydrostatics_6dof(s, P, opts.pitch_righting)):
+    for row, expr in zip(_ROWS6, hydrostatics_6dof(s, P, opts.pitch_righting), strict=True):
         out.add(row, expr, "hydrostatic", f"Prestero sec. 4.1; pitch: Taylor eq. {_RIGHTING_EQ[opts.pitch_righting]}")
     for term in TERMS_6DOF:
         out.add(term.row, P[term.coefficient] * term.monomial(rel), "hydrodynamic", term.reference, term.coefficient)
@@ -333,7 +345,7 @@ def _build_6dof(vehicle: Vehicle, opts: ModelOptions) -> Model:
                 "Taylor eqs. 2.14-2.16 (moments cancel for equal commands)", "x_ctt_fwd")
         out.add("N", eta * (P["x_ctt_fwd"] * f_hf + P["x_ctt_aft"] * f_ha), "CTT", "Taylor eq. 5.25", "x_ctt_fwd")
     if opts.inputs != "actuators":
-        for row, name in zip(_ROWS6, FORCES[6]):
+        for row, name in zip(_ROWS6, FORCES[6], strict=True):
             out.add(row, getattr(a, name), "external", "Taylor sec. 2.7 (direct force and torque inputs)")
 
     mass = rigid - added
@@ -371,7 +383,7 @@ def _build_3dof(vehicle: Vehicle, opts: ModelOptions) -> Model:
     rel = SimpleNamespace(u=s.u - u_c, w=s.w - w_c, q=s.q, delta_s=a.delta_s)
 
     out = _Collector(_ROWS3)
-    for row, expr in zip(_ROWS3, hydrostatics_3dof(s, P, opts.pitch_righting)):
+    for row, expr in zip(_ROWS3, hydrostatics_3dof(s, P, opts.pitch_righting), strict=True):
         out.add(row, expr, "hydrostatic", f"Taylor eqs. 2.8, 2.12, {_RIGHTING_EQ[opts.pitch_righting]}")
     for term in TERMS_3DOF:
         if not (printed and term.coefficient in PRINTED_3DOF_OMITS):
@@ -397,7 +409,7 @@ def _build_3dof(vehicle: Vehicle, opts: ModelOptions) -> Model:
         out.add("M", -eta * (P["x_ctt_fwd"] * f_vf + P["x_ctt_aft"] * f_va), "CTT", "Taylor eqs. 2.14-2.16",
                 "x_ctt_fwd")
     if opts.inputs != "actuators":
-        for row, name in zip(_ROWS3, FORCES[3]):
+        for row, name in zip(_ROWS3, FORCES[3], strict=True):
             out.add(row, getattr(a, name), "external", "Taylor sec. 2.7 (direct force and torque inputs)")
     mass = sp.Matrix([
         [m - Xud, 0, m * zg],
@@ -425,7 +437,8 @@ def _freeze(vehicle, opts, state_names, input_names, s, u_in, mass, forcing, kin
         input_names=tuple(input_names),
         param_names=param_names,
         states=sp.ImmutableMatrix([getattr(s, n) for n in state_names]),
-        inputs=sp.ImmutableMatrix([getattr(u_in, n) for n in input_names]) if input_names else sp.ImmutableMatrix(0, 1, []),
+        inputs=(sp.ImmutableMatrix([getattr(u_in, n) for n in input_names]) if input_names
+                else sp.ImmutableMatrix(0, 1, [])),
         params=sp.ImmutableMatrix([sp.Symbol(k, real=True) for k in param_names]),
         mass_matrix=sp.ImmutableMatrix(mass),
         forcing=sp.ImmutableMatrix(forcing),

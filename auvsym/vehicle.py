@@ -48,6 +48,7 @@ class Entry:
 
     @property
     def spec(self) -> KeySpec:
+        """The schema's description of this key (group, units, symbol, meaning, bounds)."""
         return schema()[self.key]
 
     @property
@@ -79,14 +80,15 @@ class Vehicle:
     def __contains__(self, key: str) -> bool:
         return key in self.entries
 
-    def get(self, key: str, default=None):
+    def get(self, key: str, default: Any = None) -> Any:
+        """The value of ``key``, or ``default`` when the table has no such entry."""
         return self.entries[key].value if key in self.entries else default
 
-    def with_overrides(self, **overrides) -> Vehicle:
+    def with_overrides(self, **overrides: Any) -> Vehicle:
         """A new vehicle with some entries replaced; derived entries follow their inputs.
 
-        Each override is a number (or ``[min, max]``), or a mapping with ``value`` and optionally
-        ``units``, ``source``, ``confidence`` and ``note``.
+        Each of the ``**overrides`` is a number (or ``[min, max]``), or a mapping with ``value`` and
+        optionally ``units``, ``source``, ``confidence`` and ``note``.
         """
         raw = _apply_overrides(dict(self._raw), overrides)
         return _resolve(raw, name=self.name, title=self.title, description=self.description,
@@ -111,7 +113,7 @@ def bundled_vehicles() -> list[str]:
     return sorted(item.name[:-5] for item in folder.iterdir() if item.name.endswith(".toml"))
 
 
-def load_vehicle(name_or_path: str | Path, **overrides) -> Vehicle:
+def load_vehicle(name_or_path: str | Path, **overrides: Any) -> Vehicle:
     """Load a bundled vehicle by name, or a vehicle file by path, and validate it.
 
     Parameters

@@ -24,7 +24,8 @@ def test_every_parameter_and_reference_is_documented(cavr, options):
         entry = cavr.entries[key]
         assert f"| {entry.value:.6g} | {entry.units} | {entry.confidence}" in rows[f"`{key}`"], key
     # One table row per term (plus the header rows of each equation table).
-    term_rows = [line for line in text.splitlines() if re.match(r"^\| (hydro|added|rigid|propeller|CTT|external)", line)]
+    kinds = r"^\| (hydro|added|rigid|propeller|CTT|external)"
+    term_rows = [line for line in text.splitlines() if re.match(kinds, line)]
     assert len(term_rows) == len(model.terms)
 
 

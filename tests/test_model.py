@@ -1,5 +1,7 @@
 """Equations of motion: limiting cases, hand-computed values and structural identities."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -36,7 +38,7 @@ def test_names_and_orders(model6, model3):
     assert "M_PB" in model6.param_names and "Kpp" not in model6.param_names  # roll locked
     free = auvsym.build_model(model6.vehicle, dof=6, roll="free")
     assert {"Kpp", "Kpdot", "Ixx", "Qnn", "Ywp"} <= set(free.param_names)
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError):
         model6.state_names = ()
 
 
@@ -49,7 +51,7 @@ def test_6dof_restricted_to_the_plane_is_the_3dof_model(cavr):
         u3 = RNG.normal(size=len(three.input_names)) * [1500, 0.2, 3000, 3000, 0.2, 0.2]
         x6 = np.zeros(12)
         x6[plane] = x3
-        u6 = _inputs(six, **dict(zip(three.input_names, u3)))
+        u6 = _inputs(six, **dict(zip(three.input_names, u3, strict=True)))
         d6, d3 = six.rhs(x6, u6), three.rhs(x3, u3)
         np.testing.assert_allclose(d6[plane], d3, rtol=1e-12, atol=1e-12)
         out_of_plane = [six.state_index(n) for n in ("v", "p", "r", "y", "phi", "psi")]
@@ -86,14 +88,14 @@ def test_printed_chapter_2_variant_agrees_once_the_seven_terms_vanish(cavr):
 def test_mass_matrix_symmetric_positive_definite(cavr, prestero):
     for vehicle in (cavr, prestero):
         free = auvsym.build_model(vehicle, dof=6, roll="free")
-        values = dict(zip(free.params, free.param_values()))
+        values = dict(zip(free.params, free.param_values(), strict=True))
         numeric = np.array(free.mass_matrix.subs(values), dtype=float)
         np.testing.assert_allclose(numeric, numeric.T, atol=0)
         assert np.linalg.eigvalsh(numeric).min() > 0
         np.testing.assert_allclose(numeric, mass_matrix(vehicle.entries))  # the loader's check uses the same M
         for kw in (dict(dof=6), dict(dof=3)):
             model = auvsym.build_model(vehicle, **kw)
-            values = dict(zip(model.params, model.param_values()))
+            values = dict(zip(model.params, model.param_values(), strict=True))
             m = np.array(model.mass_matrix.subs(values), dtype=float)
             np.testing.assert_allclose(m, m.T)
             assert np.linalg.eigvalsh(m).min() > 0
@@ -232,8 +234,8 @@ def test_pitch_righting_variants(cavr):
     results = {}
     for variant in ("mpb", "uncorrected", "w_plus_b"):
         neutral = auvsym.build_model(cavr.with_overrides(B=cavr["W"]), dof=3, pitch_righting=variant)
-        forcing = np.array(neutral.forcing.subs(dict(zip(neutral.states, x3))).subs(
-            dict(zip(neutral.params, neutral.param_values()))).subs(
+        forcing = np.array(neutral.forcing.subs(dict(zip(neutral.states, x3, strict=True))).subs(
+            dict(zip(neutral.params, neutral.param_values(), strict=True))).subs(
             {s: 0 for s in neutral.inputs}), dtype=float).ravel()
         results[variant] = forcing[2]
     w, zg = cavr["W"], cavr["zg"]

@@ -6,8 +6,16 @@ import numpy as np
 import pytest
 
 import auvsym
-from auvsym.analysis.reynolds import (REGIMES, critical_speed, critical_speed_rule, plot_reynolds, regime_of,
-                                      reynolds_analysis, reynolds_number, top_speed)
+from auvsym.analysis.reynolds import (
+    REGIMES,
+    critical_speed,
+    critical_speed_rule,
+    plot_reynolds,
+    regime_of,
+    reynolds_analysis,
+    reynolds_number,
+    top_speed,
+)
 from auvsym.cli import main
 
 

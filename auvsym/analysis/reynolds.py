@@ -11,11 +11,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import AuvsymError
 from ..vehicle import Vehicle
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["Regime", "REGIMES", "reynolds_number", "critical_speed", "regime_of", "ReynoldsAnalysis",
            "reynolds_analysis", "plot_reynolds"]
@@ -50,7 +55,7 @@ def _require(vehicle: Vehicle, keys) -> None:
                           "(environment group: rho, mu, Re_crit; mass group: D)")
 
 
-def reynolds_number(speed, vehicle: Vehicle) -> np.ndarray:
+def reynolds_number(speed: ArrayLike, vehicle: Vehicle) -> np.ndarray:
     """Seed eq. 2.19: ``Re = rho |U| D / mu`` with the hull diameter ``D``.
 
     Parameters
@@ -72,6 +77,8 @@ def reynolds_number(speed, vehicle: Vehicle) -> np.ndarray:
 def critical_speed(vehicle: Vehicle) -> float:
     """Speed [m/s] below which ``Re < Re_crit`` and the constant-``C_d`` assumption fails (seed sec. 9.1).
 
+    ``vehicle`` supplies ``Re_crit``, ``mu``, ``rho`` and ``D``.
+
     ``U_crit = Re_crit mu / (rho D)``, the inverse of eq. 2.19 at the threshold.
     """
     _require(vehicle, _NEEDED)
@@ -79,7 +86,7 @@ def critical_speed(vehicle: Vehicle) -> float:
 
 
 def critical_speed_rule(vehicle: Vehicle) -> float | None:
-    """Seed eqs. 9.2-9.3, the rule of thumb ``U_crit = C / D`` [m/s]; None without ``C_crit`` in the table."""
+    """Seed eqs. 9.2-9.3, the rule of thumb ``U_crit = C / D`` [m/s]; None without ``C_crit`` in ``vehicle``."""
     if "C_crit" not in vehicle or "D" not in vehicle:
         return None
     return vehicle["C_crit"] / vehicle["D"]
@@ -93,7 +100,10 @@ def regime_of(reynolds: float) -> Regime:
 
 
 def top_speed(vehicle: Vehicle) -> float:
-    """Level-flight surge speed at the top of ``n_prop_range`` [m/s]: ``c_prop n^2 = -X_u|u| U^2`` (seed eq. 2.8)."""
+    """Level-flight surge speed of ``vehicle`` at the top of ``n_prop_range`` [m/s].
+
+    From the surge balance ``c_prop n^2 = -X_u|u| U^2`` (seed eq. 2.8).
+    """
     n_max = max(abs(n) for n in vehicle.get("n_prop_range", (0.0, vehicle.get("n_prop_nominal", 1500.0))))
     if vehicle["Xuu"] >= 0 or n_max == 0:
         raise AuvsymError(f"vehicle {vehicle.name}: no steady surge speed (X_u|u| = {vehicle['Xuu']:g}, "
@@ -156,7 +166,7 @@ class ReynoldsAnalysis:
         return "\n".join(lines)
 
 
-def reynolds_analysis(vehicle: Vehicle, speeds=None) -> ReynoldsAnalysis:
+def reynolds_analysis(vehicle: Vehicle, speeds: ArrayLike | None = None) -> ReynoldsAnalysis:
     """Reynolds number over ``speeds`` (default: 0 to the steady speed at full propeller, 201 points).
 
     Parameters
@@ -179,8 +189,13 @@ def reynolds_analysis(vehicle: Vehicle, speeds=None) -> ReynoldsAnalysis:
                             u_crit_rule=critical_speed_rule(vehicle), top_speed=top)
 
 
-def plot_reynolds(analysis: ReynoldsAnalysis):
+def plot_reynolds(analysis: ReynoldsAnalysis) -> Figure:
     """Seed Figures 2.2 and 2.3: Re against speed (linear), and on a log scale with the Table 2.5 thresholds.
+
+    Parameters
+    ----------
+    analysis : ReynoldsAnalysis
+        From :func:`reynolds_analysis`.
 
     Returns
     -------

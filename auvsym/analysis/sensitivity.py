@@ -94,7 +94,7 @@ class SensitivityReport:
     rows: tuple[Sensitivity, ...] = field(repr=False)
 
     def ranked(self, by: str = "relative") -> list[Sensitivity]:
-        """Rows sorted by ``"relative"`` (|p dy/dp / y|), ``"impact"`` or ``"derivative"`` (|dy/dp|)."""
+        """Rows sorted ``by`` ``"relative"`` (|p dy/dp / y|), ``"impact"`` or ``"derivative"`` (|dy/dp|)."""
         keys: dict[str, Callable[[Sensitivity], float]] = {
             "relative": lambda r: abs(r.relative), "impact": lambda r: r.impact,
             "derivative": lambda r: abs(r.derivative)}
@@ -103,7 +103,17 @@ class SensitivityReport:
         return sorted(self.rows, key=lambda r: (-keys[by](r), r.key))
 
     def table(self, top: int | None = 15, by: str = "relative", include_zero: bool = False) -> str:
-        """The ranking as text, one coefficient a line; '!' marks low and placeholder confidence."""
+        """The ranking as text, one coefficient a line; '!' marks low and placeholder confidence.
+
+        Parameters
+        ----------
+        top : int or None
+            Rows to show (None: all).
+        by : {"relative", "impact", "derivative"}
+            Ranking, as in :meth:`ranked`.
+        include_zero : bool
+            Also list coefficients whose derivative is exactly 0.
+        """
         rows = [r for r in self.ranked(by) if include_zero or r.derivative != 0.0]
         shown = rows if top is None else rows[:top]
         lines = [f"{self.description}", f"{self.outcome} = {self.value:.6g} {self.units}", "",

@@ -7,8 +7,8 @@ the seed (Taylor 2017) equation it comes from.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import sympy as sp
 

@@ -56,7 +56,7 @@ def latex_names(symbols) -> dict[sp.Symbol, str]:
         if name in specs:
             out[symbol] = specs[name].symbol
         elif name.endswith("_dot") and name[:-4] in STATES[6]:
-            out[symbol] = r"\dot{%s}" % _LATEX.get(name[:-4], name[:-4])
+            out[symbol] = rf"\dot{{{_LATEX.get(name[:-4], name[:-4])}}}"
         else:
             out[symbol] = _LATEX.get(name, name)
     return out

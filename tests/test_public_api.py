@@ -1,0 +1,79 @@
+"""The public API is documented: every exported object has a docstring that names its parameters."""
+
+import importlib
+import inspect
+import re
+import tomllib
+from pathlib import Path
+
+import pytest
+
+import auvsym
+
+ROOT = Path(__file__).resolve().parents[1]
+MODULES = ["auvsym", "auvsym.analysis", "auvsym.analysis.reynolds", "auvsym.analysis.sensitivity", "auvsym.docs",
+           "auvsym.io", "auvsym.errors", "auvsym.units"]
+
+
+def _public_objects():
+    for module_name in MODULES:
+        module = importlib.import_module(module_name)
+        assert module.__doc__, module_name
+        for name in module.__all__:
+            obj = getattr(module, name)
+            if inspect.isclass(obj) or inspect.isfunction(obj):
+                yield f"{module_name}.{name}", obj
+                if inspect.isclass(obj):
+                    for attr, member in vars(obj).items():
+                        if attr.startswith("_"):
+                            continue
+                        if isinstance(member, property | staticmethod | classmethod) or inspect.isfunction(member):
+                            yield f"{module_name}.{name}.{attr}", member
+
+
+def _parameters(obj):
+    function = obj.fget if isinstance(obj, property) else getattr(obj, "__func__", obj)
+    if inspect.isclass(function):
+        return []
+    return [p for p in inspect.signature(function).parameters.values() if p.name not in ("self", "cls")]
+
+
+OBJECTS = dict(_public_objects())
+
+
+@pytest.mark.parametrize("name", sorted(OBJECTS))
+def test_docstring_names_every_parameter(name):
+    obj = OBJECTS[name]
+    doc = inspect.getdoc(obj.fget if isinstance(obj, property) else obj)
+    assert doc and doc.strip(), f"{name} has no docstring"
+    for parameter in _parameters(obj):
+        assert re.search(rf"\b{re.escape(parameter.name)}\b", doc), f"{name}: parameter {parameter.name!r} undocumented"
+
+
+def test_public_functions_have_type_hints():
+    missing = []
+    for name, obj in OBJECTS.items():
+        function = obj.fget if isinstance(obj, property) else getattr(obj, "__func__", obj)
+        if inspect.isclass(function):
+            continue
+        signature = inspect.signature(function)
+        if signature.return_annotation is inspect.Signature.empty:
+            missing.append(f"{name} -> ?")
+        missing += [f"{name}({p.name})" for p in signature.parameters.values()
+                    if p.name not in ("self", "cls") and p.annotation is inspect.Parameter.empty]
+    assert not missing, f"no type hints: {', '.join(missing)}"
+
+
+def test_version_matches_pyproject():
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    assert auvsym.__version__ == project["version"]
+
+
+def test_package_data_covers_every_data_file():
+    """pip install . (not editable) must ship every non-Python file inside the package."""
+    setuptools = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    patterns = setuptools["package-data"]["auvsym"]
+    for path in (ROOT / "auvsym").rglob("*"):
+        if path.is_file() and path.suffix not in (".py", ".pyc") and "__pycache__" not in path.parts:
+            relative = path.relative_to(ROOT / "auvsym")
+            assert any(relative.match(pattern) for pattern in patterns), f"{relative} is not in package-data"
