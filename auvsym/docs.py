@@ -143,7 +143,10 @@ def model_documentation(model: Model, show_current: bool = False) -> str:
         for term in terms:
             keys = _keys(term.expression, model.param_names)
             shown = term.expression.subs(still)
-            lines.append(f"| {term.kind} | {_cell('$' + _latex(shown, names) + '$')} | "
+            formula = "$" + _latex(shown, names) + "$"
+            if shown == 0 and term.expression != 0:  # a term that exists only in a current
+                formula = "0 in still water; with a current: $" + _latex(term.expression, names) + "$"
+            lines.append(f"| {term.kind} | {_cell(formula)} | "
                          f"{_cell(term.reference)} | {_cell(builder_of(term, model.dof))} | "
                          f"{_cell(_key_cell(model, keys))} |")
         lines.append("")

@@ -78,5 +78,18 @@ for name, value in zip(model3.input_names, u3, strict=True):
     u6[model6.input_index(name)] = value
 difference = np.abs(model6.rhs(x6, u6)[plane] - model3.rhs(x3, u3)).max()
 print(f"largest difference between the 6DOF model in the plane and the 3DOF model: {difference:.2e}")
+assert difference < 1e-12
 for name, text in model3.text().items():
     print(f"{name}: {text[:160]}{'...' if len(text) > 160 else ''}")
+
+# %% [markdown]
+# ## Where each term comes from
+# `auvsym docs` writes, for every term of the Model, the seed equation, the function that builds it and
+# the table keys it reads. The first rows of the 3DOF surge equation:
+
+# %%
+from auvsym.docs import model_documentation
+
+lines = model_documentation(model3).splitlines()
+start = lines.index("### surge")
+print("\n".join(lines[start:start + 8]))

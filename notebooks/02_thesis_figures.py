@@ -65,7 +65,9 @@ for ax in (ax1, ax2):
 # %% [markdown]
 # ## Open-loop verification: steady speed against propeller speed
 # The 3DOF model is integrated from rest with CasADi (one integrator call per propeller speed) and its
-# final surge speed compared with the level-flight balance `c_prop n^2 = -X_u|u| u^2`.
+# final surge speed compared with the level-flight balance `c_prop n^2 = -X_u|u| u^2`. Pure surge with
+# quadratic drag accelerates as `u(t) = U tanh(t / tau)`, `tau = (m - X_udot) / (-X_u|u| U)`, which is the
+# prediction for a finite horizon.
 
 # %%
 model = auvsym.build_model(vehicle, dof=3)
@@ -81,11 +83,39 @@ for rpm in rpms:
     final = integrator(x0=np.zeros(len(model.state_names)), p=inputs)["xf"]
     simulated.append(float(final[model.state_index("u")]))
 analytic = np.sqrt(vehicle["c_prop"] * rpms**2 / -vehicle["Xuu"])
-for rpm, sim, ana in zip(rpms, simulated, analytic, strict=True):
-    print(f"{rpm:5d} RPM: simulated {sim:.3f} m/s after {HORIZON:g} s, level-flight balance {ana:.3f} m/s")
+tau = (vehicle["m"] - vehicle["Xudot"]) / (-vehicle["Xuu"] * analytic)
+predicted = analytic * np.tanh(HORIZON / tau)
+for rpm, sim, ana, pre in zip(rpms, simulated, analytic, predicted, strict=True):
+    print(f"{rpm:5d} RPM: simulated {sim:.3f} m/s after {HORIZON:g} s (pure surge predicts {pre:.3f}), "
+          f"steady balance {ana:.3f} m/s")
+# The pitch and heave the buoyancy excess adds change the speed by well under 1 %.
+assert np.allclose(simulated, predicted, rtol=0.01), (simulated, predicted)
 fig, ax = plt.subplots(figsize=(5, 3.6), layout="constrained")
 ax.plot(rpms, analytic, "k-", label="balance c_prop n² = -X_u|u| u²")
 ax.plot(rpms, simulated, "o", label=f"3DOF simulation, t = {HORIZON:g} s")
 ax.set(xlabel="propeller speed [RPM]", ylabel="surge speed u [m/s]", title="steady speed vs RPM")
 ax.grid(alpha=0.3)
 ax.legend()
+
+# %% [markdown]
+# ## Open-loop verification: passive ascent
+# With the propeller off, the positively buoyant CAVR vehicle (B - W = 6.7 N) rises until cross-flow
+# drag balances the buoyancy excess: `(B - W) = -Z_w|w| w^2`, so `w = -sqrt((B - W) / -Z_w|w|)`.
+
+# %%
+rest = integrator(x0=np.zeros(len(model.state_names)), p=np.zeros(len(model.input_names)))["xf"]
+w_simulated = float(rest[model.state_index("w")])
+w_terminal = -np.sqrt((vehicle["B"] - vehicle["W"]) / -vehicle["Zww"])
+print(f"heave speed after {HORIZON:g} s: {w_simulated:.4f} m/s; terminal ascent speed {w_terminal:.4f} m/s; "
+      f"depth change {float(rest[model.state_index('z')]):.2f} m (negative: up)")
+assert abs(w_simulated - w_terminal) < 0.01 * abs(w_terminal)
+
+# %% [markdown]
+# ## Which uncertain number matters?
+# The derivative of the trim pitch angle with respect to every coefficient (CasADi derivatives and the
+# implicit-function theorem), ranked by impact: relative sensitivity times the spread its confidence implies.
+
+# %%
+from auvsym.analysis import sensitivity
+
+print(sensitivity(vehicle, "trim_pitch", rpm=1500).table(top=8, by="impact"))

@@ -18,7 +18,7 @@ def test_there_are_notebooks():
 def test_notebook_runs(script, monkeypatch, tmp_path):
     matplotlib.use("Agg")
     monkeypatch.setenv("MPLBACKEND", "Agg")
-    monkeypatch.setenv("AUVSYM_NOTEBOOK_HORIZON", "20")
+    monkeypatch.setenv("AUVSYM_NOTEBOOK_HORIZON", "40")
     monkeypatch.chdir(tmp_path)  # anything a notebook writes lands here
     import matplotlib.pyplot as plt
 

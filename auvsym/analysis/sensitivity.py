@@ -176,8 +176,10 @@ def _equilibrium(model: Model, unknowns: tuple[str, ...], rows: tuple[int, ...],
     jac = ca.Function("J", [z, cm.p], [ca.jacobian(residual, z), ca.jacobian(residual, cm.p), residual])
     dF_dz, dF_dp, F = (np.asarray(a, dtype=float) for a in jac(z_star, p))
     if not solver.stats().get("success", False) or not np.all(np.isfinite(z_star)) or np.abs(F).max() > 1e-8:
-        raise AuvsymError(f"{what}: no equilibrium found for {model.vehicle.name} (Newton from "
-                          f"{dict(zip(unknowns, x0[index], strict=True))}, residual {np.abs(F).max():.3g})")
+        start = ", ".join(f"{n} = {v:.4g}" for n, v in zip(unknowns, x0[index], strict=True))
+        at = ", ".join(f"{n} = {v:g}" for n, v in inputs.items())
+        raise AuvsymError(f"{what}: no equilibrium found for {model.vehicle.name} at {at} (Newton from {start}; "
+                          f"residual {np.abs(F).max():.3g}): try a smaller stern-plane angle or another RPM")
     if np.linalg.cond(dF_dz) > 1e12:
         raise AuvsymError(f"{what}: the equilibrium is singular (dF/dz is not invertible); no sensitivity")
     x = x0.copy()
@@ -193,11 +195,22 @@ def _steady_speed(vehicle: Vehicle, rpm: float, delta_s: float) -> tuple[str, st
     return description, "m/s", float(eq.x[0]), eq.dz_dp[0], model
 
 
-def _trim(vehicle: Vehicle, rpm: float, delta_s: float) -> _Equilibrium:
+def _trim(vehicle: Vehicle, rpm: float, delta_s: float, steps: int = 8) -> _Equilibrium:
+    """Steady straight flight; if Newton fails from the level-flight guess, walk the stern plane out from 0."""
     model = build_model(vehicle, dof=3)
     speed = _equilibrium(model, ("u",), (0,), {"u": 1.0}, {"n_prop": rpm}, "trim")
-    return _equilibrium(model, ("u", "w", "theta"), (0, 1, 2), {"u": float(speed.x[0])},
-                        {"n_prop": rpm, "delta_s": delta_s}, "trim")
+    unknowns = ("u", "w", "theta")
+    guess = {"u": float(speed.x[0])}
+    try:
+        return _equilibrium(model, unknowns, (0, 1, 2), guess, {"n_prop": rpm, "delta_s": delta_s}, "trim")
+    except AuvsymError:
+        if delta_s == 0:
+            raise
+    for fraction in np.linspace(0.0, 1.0, steps + 1):
+        eq = _equilibrium(model, unknowns, (0, 1, 2), guess, {"n_prop": rpm, "delta_s": fraction * delta_s},
+                          "trim (continuation in the stern-plane angle)")
+        guess = {name: float(eq.x[model.state_index(name)]) for name in unknowns}
+    return eq
 
 
 def _trim_pitch(vehicle: Vehicle, rpm: float, delta_s: float):
