@@ -1,6 +1,11 @@
 """CLI hardening: every error is one clear line and a non-zero exit code; --debug shows the traceback."""
 
+import contextlib
+import tempfile
+
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import auvsym
 from auvsym import cli
@@ -92,3 +97,26 @@ def test_interrupt_exits_130(capsys, monkeypatch):
 def test_no_command_prints_help(capsys):
     code, out, _ = _run(capsys)
     assert code == 1 and "sensitivity" in out and "reynolds" in out
+
+
+_TOKENS = st.one_of(
+    st.sampled_from(["vehicle", "show", "list", "equations", "docs", "reynolds", "sensitivity", "remus100_cavr",
+                     "remus100_prestero", "--dof", "3", "6", "7", "--roll", "free", "--outcome", "eigenvalue",
+                     "trim_pitch", "--rpm", "-5", "nan", "inf", "1e400", "--delta-s", "90", "--top", "0",
+                     "--speeds", "--rows", "--flagged", "--latex", "--plot", "x.txt", "--out", "/", "--all",
+                     "--model-only", "--rank", "impact", "--pitch-righting", "w_plus_b", ""]),
+    st.text(max_size=8))
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(argv=st.lists(_TOKENS, max_size=6))
+def test_random_command_lines_never_raise(capsys, argv):
+    capsys.readouterr()
+    with tempfile.TemporaryDirectory() as folder, contextlib.chdir(folder):  # whatever --out writes lands here
+        code = cli.main(argv)
+    captured = capsys.readouterr()
+    assert isinstance(code, int)
+    assert "Traceback" not in captured.err
+    if code not in (0, 1):
+        assert len(captured.err.strip().splitlines()) == 1, captured.err
+    assert code != 3, captured.err  # an internal error is a bug to fix, not an answer

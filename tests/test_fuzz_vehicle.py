@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 import auvsym
@@ -65,8 +65,10 @@ def _outcome(load) -> None:
     try:
         vehicle = load()
     except auvsym.VehicleError as error:
+        event(f"refused: {error.problem.split(' (')[0][:40]}")
         _check_refused(error)
     else:
+        event("accepted")
         _check_accepted(vehicle)
 
 
@@ -112,12 +114,14 @@ _SCALARS = st.one_of(_TOML_INT, st.floats(allow_nan=True, allow_infinity=True), 
 _VALUES = st.recursive(_SCALARS, lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=6),
                        inner, max_size=3), max_leaves=6)
 _KEY_NAMES = st.one_of(st.sampled_from(KEYS), st.sampled_from(HOSTILE), st.text(max_size=10))
+_MOSTLY_REAL_KEYS = st.one_of(*[st.sampled_from(KEYS)] * 8, _KEY_NAMES)
 _GROUP_NAMES = st.one_of(st.sampled_from(groups()), st.text(max_size=8))
 _UNITS = st.one_of(st.sampled_from(sorted({s.units for s in SPECS.values()}) + ["g", "deg", "lbf", "ft", "degC",
                    "s^-1", "kg**9**9**9", "9^9^9", "m^13", "1/s", "RPM", "rpm", "-", "", "kg m^2/rad^2"]),
                    st.text(alphabet="kgmsNRPMrad^*/()-1290. e_", max_size=16))
+_NUMBERS = st.one_of(st.floats(min_value=-1e4, max_value=1e4), st.integers(-10_000, 10_000))
 _ENTRY = st.fixed_dictionaries(
-    {"value": _VALUES, "units": _UNITS, "source": st.text(max_size=8),
+    {"value": st.one_of(_NUMBERS, _NUMBERS, _VALUES), "units": _UNITS, "source": st.text(max_size=8),
      "confidence": st.one_of(st.sampled_from(CONFIDENCE_LEVELS), st.text(max_size=6))},
     optional={"note": _VALUES, "derived": _VALUES, "colour": _VALUES})
 
@@ -142,10 +146,11 @@ def test_arbitrary_bytes_are_a_vehicle_error(folder, data):
 
 
 @FUZZ
-@given(meta=st.dictionaries(st.sampled_from(["name", "title", "description", "base", "colour"]), _VALUES,
-                            max_size=4),
-       body=st.dictionaries(_GROUP_NAMES, st.dictionaries(_KEY_NAMES, st.one_of(_ENTRY, _VALUES), max_size=3),
-                            max_size=3))
+@given(meta=st.one_of(st.just({"name": "fuzzed", "base": "remus100_cavr"}),
+                      st.dictionaries(st.sampled_from(["name", "title", "description", "base", "colour"]), _VALUES,
+                                      max_size=4)),
+       body=st.dictionaries(_GROUP_NAMES, st.dictionaries(_MOSTLY_REAL_KEYS, st.one_of(_ENTRY, _ENTRY, _VALUES),
+                                                          max_size=3), max_size=3))
 def test_random_structures(folder, meta, body):
     document = {"vehicle": meta, **{g: t for g, t in body.items() if g != "vehicle"}}
     _outcome(lambda: _load_text(folder, _toml_document(document)))
@@ -193,8 +198,9 @@ def test_random_units_convert_or_refuse(units, value, target):
 
 @FUZZ
 @given(overrides=st.dictionaries(
-    _KEY_NAMES,
-    st.one_of(_VALUES, st.integers(min_value=-(10**400), max_value=10**400), st.complex_numbers(max_magnitude=4),
+    _MOSTLY_REAL_KEYS,
+    st.one_of(_NUMBERS, _NUMBERS, _NUMBERS, _VALUES, st.integers(min_value=-(10**400), max_value=10**400),
+              st.complex_numbers(max_magnitude=4),
               st.floats(min_value=-1e3, max_value=1e3).map(np.float32),
               st.integers(-100, 100).map(np.int64), st.lists(st.floats(), min_size=2, max_size=2).map(np.array),
               st.fixed_dictionaries({"value": _VALUES}, optional={"units": _UNITS, "confidence": _VALUES,

@@ -3,6 +3,7 @@
 import importlib
 import inspect
 import re
+import subprocess
 import tomllib
 from pathlib import Path
 
@@ -73,7 +74,14 @@ def test_package_data_covers_every_data_file():
     """pip install . (not editable) must ship every non-Python file inside the package."""
     setuptools = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
     patterns = setuptools["package-data"]["auvsym"]
-    for path in (ROOT / "auvsym").rglob("*"):
-        if path.is_file() and path.suffix not in (".py", ".pyc") and "__pycache__" not in path.parts:
+    assert {"data/*.toml", "vehicles/*.toml"} <= set(patterns)
+    try:  # the files under version control; caches written at run time are not part of the package
+        listed = subprocess.run(["git", "ls-files", "auvsym"], cwd=ROOT, capture_output=True, text=True, check=True)
+        files = [ROOT / line for line in listed.stdout.splitlines()]
+    except (OSError, subprocess.CalledProcessError):
+        files = [p for p in (ROOT / "auvsym").rglob("*") if p.is_file() and "__pycache__" not in p.parts]
+    assert any(f.suffix == ".toml" for f in files)
+    for path in files:
+        if path.suffix not in (".py", ".pyc"):
             relative = path.relative_to(ROOT / "auvsym")
             assert any(relative.match(pattern) for pattern in patterns), f"{relative} is not in package-data"
