@@ -1,0 +1,37 @@
+"""Atomic output: an interrupted or failed write leaves the old file (or none), never half a file."""
+
+import os
+
+import pytest
+
+from auvsym.io import atomic_write_bytes, atomic_write_text
+
+
+def test_writes_and_replaces(tmp_path):
+    path = tmp_path / "sub" / "out.txt"
+    atomic_write_text(path, "first")
+    atomic_write_text(path, "second é")
+    assert path.read_text(encoding="utf-8") == "second é"
+    assert os.listdir(path.parent) == ["out.txt"]
+
+
+@pytest.mark.parametrize("interruption", [KeyboardInterrupt, OSError])
+def test_interrupted_write_keeps_the_old_file(tmp_path, monkeypatch, interruption):
+    path = tmp_path / "trajectory.csv"
+    atomic_write_bytes(path, b"old complete file")
+
+    def fail(*args):
+        raise interruption("interrupted during rename")
+
+    monkeypatch.setattr(os, "replace", fail)
+    with pytest.raises(interruption):
+        atomic_write_bytes(path, b"new file that never lands")
+    assert path.read_bytes() == b"old complete file"
+    assert os.listdir(tmp_path) == ["trajectory.csv"]  # no temporary left behind
+
+
+def test_writing_over_a_directory_fails_cleanly(tmp_path):
+    (tmp_path / "folder").mkdir()
+    with pytest.raises(OSError):
+        atomic_write_text(tmp_path / "folder", "x")
+    assert os.listdir(tmp_path) == ["folder"]
