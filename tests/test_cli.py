@@ -120,3 +120,12 @@ def test_random_command_lines_never_raise(capsys, argv):
     if code not in (0, 1):
         assert len(captured.err.strip().splitlines()) == 1, captured.err
     assert code != 3, captured.err  # an internal error is a bug to fix, not an answer
+
+
+def test_vehicle_list_counts_confidence_levels(capsys):
+    code, out, _ = _run(capsys, "vehicle", "list")
+    assert code == 0
+    for name in auvsym.bundled_vehicles():
+        vehicle = auvsym.load_vehicle(name)
+        placeholders = sum(e.confidence == "placeholder" for e in vehicle.entries.values())
+        assert name in out and f"{len(vehicle.entries)} values: " in out and f"{placeholders} placeholder" in out

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import textwrap
+from collections import Counter
 
+from ..schema import CONFIDENCE_LEVELS
 from ..vehicle import Vehicle, bundled_vehicles, load_vehicle
 
 
@@ -21,7 +23,9 @@ def register(sub) -> None:
 def _list(args) -> int:
     for name in bundled_vehicles():
         vehicle = load_vehicle(name)
-        print(f"{name:28s} {vehicle.title}")
+        counts = Counter(entry.confidence for entry in vehicle.entries.values())
+        confidence = ", ".join(f"{counts[level]} {level}" for level in CONFIDENCE_LEVELS)
+        print(f"{name:28s} {vehicle.title}\n{'':28s} {len(vehicle.entries)} values: {confidence}")
     return 0
 
 
