@@ -129,3 +129,16 @@ def test_vehicle_list_counts_confidence_levels(capsys):
         vehicle = auvsym.load_vehicle(name)
         placeholders = sum(e.confidence == "placeholder" for e in vehicle.entries.values())
         assert name in out and f"{len(vehicle.entries)} values: " in out and f"{placeholders} placeholder" in out
+
+
+def test_vehicle_new_writes_a_loadable_file(capsys, tmp_path):
+    out = tmp_path / "my_auv.toml"
+    code, text, _ = _run(capsys, "vehicle", "new", "my_auv", "--base", "remus100_prestero", "--out", str(out))
+    assert code == 0 and "wrote" in text
+    vehicle = auvsym.load_vehicle(out)
+    assert vehicle.name == "my_auv" and vehicle["m"] == auvsym.load_vehicle("remus100_prestero")["m"]
+    code, _, err = _run(capsys, "vehicle", "new", "my_auv", "--out", str(out))
+    assert code == 2 and "exists" in _one_line_error(err, "vehicle")
+    bad = tmp_path / "bad.toml"
+    code, _, err = _run(capsys, "vehicle", "new", 'x"); system("rm', "--out", str(bad))
+    assert code == 2 and "vehicle.name: must be a letter" in _one_line_error(err, "vehicle") and not bad.exists()
