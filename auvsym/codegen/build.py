@@ -1,37 +1,47 @@
 """Compile CasADi Functions to shared libraries with the system C compiler and load them back.
 
-First version: compiles into a temporary folder each time. (The hash-keyed cache is issue 3.)
+The library comes from the hash-keyed cache of :mod:`auvsym.codegen.cache`: an unchanged function
+loads in milliseconds, a changed one is rebuilt.
 """
 
 from __future__ import annotations
 
-import os
-import shutil
-import subprocess
-import tempfile
 import warnings
 
 import casadi as ca
 
-__all__ = ["compile_function"]
+from .cache import CFLAGS, CompilerNotFound, cached_library
 
-CFLAGS = ("-O3", "-fPIC", "-shared")
+__all__ = ["compile_function", "generate_c", "CFLAGS"]
+
+
+def generate_c(function: ca.Function) -> str:
+    """The C translation unit CasADi generates for ``function`` (text, no header)."""
+    generator = ca.CodeGenerator(f"{function.name()}.c", {"with_header": False})
+    generator.add(function)
+    return generator.dump()
 
 
 def compile_function(function: ca.Function) -> ca.Function:
-    """Generate C for ``function``, compile it with ``cc`` and return the loaded ``casadi.external``.
+    """Generate C for ``function``, compile it with ``cc`` (cached) and return the loaded ``casadi.external``.
 
     Falls back to the (slower, equally exact) CasADi virtual machine with a warning when no C
     compiler is available.
+
+    Parameters
+    ----------
+    function : casadi.Function
+        Any CasADi Function that supports code generation.
+
+    Returns
+    -------
+    casadi.Function
+        Same name, inputs and outputs, evaluated by the compiled library.
     """
-    compiler = shutil.which(os.environ.get("CC", "cc"))
-    if compiler is None:
-        warnings.warn("no C compiler found (set CC); using the CasADi virtual machine", RuntimeWarning, stacklevel=2)
+    try:
+        library = cached_library(generate_c(function))
+    except CompilerNotFound as exc:
+        warnings.warn(f"{exc}; using the CasADi virtual machine (slower, same results)", RuntimeWarning,
+                      stacklevel=2)
         return function
-    folder = tempfile.mkdtemp(prefix="auvsym-")
-    source = function.generate(f"{function.name()}.c", {"with_header": False})
-    shutil.move(source, os.path.join(folder, source))
-    library = os.path.join(folder, f"{function.name()}.so")
-    subprocess.run([compiler, *CFLAGS, os.path.join(folder, source), "-o", library, "-lm"], check=True,
-                   capture_output=True)
-    return ca.external(function.name(), library)
+    return ca.external(function.name(), str(library))

@@ -9,6 +9,8 @@ from __future__ import annotations
 import casadi as ca
 import sympy as sp
 
+from .sparse_solve import solve_structured
+
 __all__ = ["to_casadi", "casadi_functions", "CasadiModel"]
 
 _UNARY = {
@@ -17,8 +19,14 @@ _UNARY = {
 }
 
 
-def to_casadi(expr: sp.Expr, mapping: dict[sp.Symbol, ca.SX], _memo: dict | None = None) -> ca.SX:
-    """Translate one SymPy expression; ``mapping`` gives the SX for each free symbol."""
+def to_casadi(expr: sp.Expr, mapping: dict[sp.Symbol, ca.SX], _memo: dict | None = None,
+              constants: frozenset = frozenset()) -> ca.SX:
+    """Translate one SymPy expression; ``mapping`` gives the SX for each free symbol.
+
+    ``constants`` names symbols (parameters) that stay fixed over a simulation: in a product their
+    factors are multiplied first, so a product of parameters is one sub-expression that generated
+    code can evaluate once per parameter set rather than at every step.
+    """
     memo = {} if _memo is None else _memo
     if expr in memo:
         return memo[expr]
@@ -32,18 +40,19 @@ def to_casadi(expr: sp.Expr, mapping: dict[sp.Symbol, ca.SX], _memo: dict | None
     elif expr is sp.pi:
         result = ca.SX(ca.pi)
     elif expr.is_Add:
-        args = [to_casadi(a, mapping, memo) for a in expr.args]
+        args = [to_casadi(a, mapping, memo, constants) for a in expr.args]
         result = args[0]
         for a in args[1:]:
             result = result + a
     elif expr.is_Mul:
-        args = [to_casadi(a, mapping, memo) for a in expr.args]
+        factors = sorted(expr.args, key=lambda a: not a.free_symbols <= constants)  # stable sort
+        args = [to_casadi(a, mapping, memo, constants) for a in factors]
         result = args[0]
         for a in args[1:]:
             result = result * a
     elif expr.is_Pow:
         base, exponent = expr.args
-        b = to_casadi(base, mapping, memo)
+        b = to_casadi(base, mapping, memo, constants)
         if exponent.is_Integer:
             k = int(exponent)
             result = _integer_power(b, abs(k))
@@ -52,17 +61,17 @@ def to_casadi(expr: sp.Expr, mapping: dict[sp.Symbol, ca.SX], _memo: dict | None
         elif exponent == sp.Rational(1, 2):
             result = ca.sqrt(b)
         else:
-            result = b ** to_casadi(exponent, mapping, memo)
+            result = b ** to_casadi(exponent, mapping, memo, constants)
     elif expr.func in _UNARY:
-        result = _UNARY[expr.func](to_casadi(expr.args[0], mapping, memo))
+        result = _UNARY[expr.func](to_casadi(expr.args[0], mapping, memo, constants))
     elif isinstance(expr, sp.Piecewise):
         result = None
         for value, condition in reversed(expr.args):
-            v = to_casadi(value, mapping, memo)
-            result = v if condition is sp.true else ca.if_else(_condition(condition, mapping, memo), v, result)
+            v = to_casadi(value, mapping, memo, constants)
+            result = v if condition is sp.true else ca.if_else(_condition(condition, mapping, memo, constants), v, result)
     elif isinstance(expr, (sp.Max, sp.Min)):
         op = ca.fmax if isinstance(expr, sp.Max) else ca.fmin
-        args = [to_casadi(a, mapping, memo) for a in expr.args]
+        args = [to_casadi(a, mapping, memo, constants) for a in expr.args]
         result = args[0]
         for a in args[1:]:
             result = op(result, a)
@@ -82,8 +91,8 @@ def _integer_power(b, k: int):
     return ca.power(b, k)
 
 
-def _condition(cond, mapping, memo):
-    lhs, rhs = (to_casadi(a, mapping, memo) for a in cond.args)
+def _condition(cond, mapping, memo, constants):
+    lhs, rhs = (to_casadi(a, mapping, memo, constants) for a in cond.args)
     ops = {sp.StrictGreaterThan: lambda a, b: a > b, sp.GreaterThan: lambda a, b: a >= b,
            sp.StrictLessThan: lambda a, b: a < b, sp.LessThan: lambda a, b: a <= b}
     return ops[type(cond)](lhs, rhs)
@@ -102,17 +111,19 @@ class CasadiModel:
             for i, symbol in enumerate(matrix):
                 mapping[symbol] = vector[i]
         memo: dict = {}
+        constants = frozenset(model.params)
         n = model.mass_matrix.shape[0]
         mass = ca.SX(n, n)
         for i in range(n):
             for j in range(n):
                 if model.mass_matrix[i, j] != 0:
-                    mass[i, j] = to_casadi(model.mass_matrix[i, j], mapping, memo)
-        forcing = ca.vertcat(*[to_casadi(e, mapping, memo) for e in model.forcing])
-        kinematics = ca.vertcat(*[to_casadi(e, mapping, memo) for e in model.kinematics])
+                    mass[i, j] = to_casadi(model.mass_matrix[i, j], mapping, memo, constants)
+        forcing = ca.vertcat(*[to_casadi(e, mapping, memo, constants) for e in model.forcing])
+        kinematics = ca.vertcat(*[to_casadi(e, mapping, memo, constants) for e in model.kinematics])
         self.mass = mass
         self.forcing = forcing
-        self.xdot = ca.vertcat(ca.solve(mass, forcing), kinematics)
+        # M is constant and sparse; eliminating on its pattern costs a fraction of a dense solve.
+        self.xdot = ca.vertcat(solve_structured(mass, forcing), kinematics)
 
 
 def casadi_functions(model) -> dict[str, ca.Function]:

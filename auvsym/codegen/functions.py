@@ -1,0 +1,72 @@
+"""The numerical functions of a Model as CasADi SX Functions: ode, Jacobians and the RK4 step.
+
+Every function takes ``(x, u, p)`` (and ``dt`` for the step) in the Model's state, input and parameter
+order, so one compiled library serves every coefficient set. The "baked" variant folds a vector of
+parameter values into the expressions instead (its ``p`` input is empty).
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from .translate import CasadiModel
+
+__all__ = ["model_functions", "FUNCTION_NAMES"]
+
+#: The functions of every generated library, in generation order (C names are ``{prefix}_{name}``).
+FUNCTION_NAMES = ("ode", "jacobians", "step", "rk4_constants", "rk4_step")
+
+
+def model_functions(model, prefix: str = "", param_values=None) -> dict[str, ca.Function]:
+    """Build the CasADi SX Functions of ``model``.
+
+    Parameters
+    ----------
+    model : Model
+    prefix : str
+        Prepended as ``{prefix}_`` to the Function names (a C identifier, or empty).
+    param_values : array_like, shape (n_p,), optional
+        If given, a baked build: the values are folded in and the ``p`` inputs have size 0.
+
+    Returns
+    -------
+    dict of casadi.Function
+        ``ode``: (x, u, p) -> xdot, shapes (n_x,), (n_u,), (n_p,) -> (n_x,);
+        ``jacobians``: (x, u, p) -> (A = df/dx (n_x, n_x), B = df/du (n_x, n_u)), from CasADi's
+        algorithmic differentiation; all outputs are dense (column-major in C);
+        ``step``: (x, u, p, dt) -> x after one classical Runge-Kutta step of ``dt`` seconds with ``u``
+        held constant;
+        ``rk4_constants``: (p, dt) -> c, every sub-expression of the step that depends on ``p`` and
+        ``dt`` only, and ``rk4_step``: (x, u, c) -> x_next, the rest: together the same step, split so
+        that a rollout evaluates the constant part once (CasADi's ``extract_parametric``).
+    """
+    cm = CasadiModel(model)
+    x, u, p = cm.x, cm.u, cm.p
+    xdot = cm.xdot
+    if param_values is not None:
+        values = np.asarray(param_values, dtype=float).ravel()
+        if values.shape != (p.numel(),):
+            raise ValueError(f"param_values must have {p.numel()} entries (model.param_names), got {values.shape}")
+        # Evaluating the expression with numbers for p folds every constant sub-expression.
+        xdot = ca.Function("fold", [x, u, p], [xdot])(x, u, ca.DM(values))
+        p = ca.SX.sym("p", 0)
+    xdot = ca.cse(xdot)
+    name = (prefix + "_") if prefix else ""
+    ode = ca.Function(f"{name}ode", [x, u, p], [ca.densify(xdot)], ["x", "u", "p"], ["xdot"])
+    jacobians = ca.Function(f"{name}jacobians", [x, u, p],
+                            [ca.densify(ca.cse(ca.jacobian(xdot, x))), ca.densify(ca.cse(ca.jacobian(xdot, u)))],
+                            ["x", "u", "p"], ["A", "B"])
+    dt = ca.SX.sym("dt")
+    k1 = ode(x, u, p)
+    k2 = ode(x + dt / 2 * k1, u, p)
+    k3 = ode(x + dt / 2 * k2, u, p)
+    k4 = ode(x + dt * k3, u, p)
+    x_next = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    step = ca.Function(f"{name}step", [x, u, p, dt], [ca.densify(ca.cse(x_next))], ["x", "u", "p", "dt"], ["x_next"])
+    x_core, symbols, constant = ca.extract_parametric(x_next, ca.vertcat(p, dt), {"extract_trivial": True})
+    c = ca.vertcat(*symbols)
+    rk4_constants = ca.Function(f"{name}rk4_constants", [p, dt], [ca.densify(ca.vertcat(*constant))],
+                                ["p", "dt"], ["c"])
+    rk4_step = ca.Function(f"{name}rk4_step", [x, u, c], [ca.densify(ca.cse(x_core))], ["x", "u", "c"], ["x_next"])
+    return {"ode": ode, "jacobians": jacobians, "step": step, "rk4_constants": rk4_constants, "rk4_step": rk4_step}

@@ -1,0 +1,227 @@
+"""Compiled numerical functions of one Model, loaded from the cache and bound for cheap calls.
+
+:func:`generate` turns a Model into a :class:`GeneratedModel`: the stamped C of
+:mod:`auvsym.codegen.csource` compiled once into the hash-keyed cache (or the CasADi virtual machine
+with a warning when there is no compiler). Single evaluations go through CasADi function buffers bound
+once (~0.1 us of Python overhead instead of ~50 us for a plain call); a rollout runs all its steps in
+one C call.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import warnings
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from .cache import CompilerNotFound, cached_library
+from .csource import CSource, c_source
+from .functions import FUNCTION_NAMES
+
+__all__ = ["GeneratedModel", "generate"]
+
+_DOUBLE_P = ctypes.POINTER(ctypes.c_double)
+
+
+def generate(model, baked: bool = False, param_values=None) -> GeneratedModel:
+    """Generate, compile (cached) and load the numerical functions of ``model``.
+
+    Parameters
+    ----------
+    model : Model
+        From :func:`auvsym.build_model`.
+    baked : bool
+        Fold the parameter values into the code (a little faster; one library per coefficient set).
+        The default keeps the parameters as inputs, so one library serves every coefficient set.
+    param_values : array_like, shape (n_p,), optional
+        Values for a baked build (default: the model's vehicle values).
+
+    Returns
+    -------
+    GeneratedModel
+    """
+    return GeneratedModel(model, c_source(model, baked=baked, param_values=param_values), baked)
+
+
+class GeneratedModel:
+    """The compiled ``ode``, ``jacobians``, ``step`` and ``rollout`` of one Model.
+
+    Methods take and return numpy arrays in the Model's state, input and parameter order. They reuse
+    internal buffers, so one instance must not be called from several threads at once.
+
+    Attributes
+    ----------
+    model : Model
+    baked : bool
+        True if the parameter values are folded into the code (``p`` must then be omitted).
+    library : Path or None
+        The compiled shared library in the cache; None on the virtual-machine fallback.
+    functions : dict of casadi.Function
+        ``ode``, ``jacobians``, ``step`` as loaded (``casadi.external``, or SX on the fallback),
+        for symbolic use in optimisers.
+    source : CSource
+        The generated C and its stamp (``source.input_hash``).
+    """
+
+    def __init__(self, model, source: CSource, baked: bool):
+        self.model = model
+        self.baked = baked
+        self.source = source
+        self.n_x, self.n_u = len(model.state_names), len(model.input_names)
+        self.n_p = 0 if baked else len(model.param_names)
+        self._default_p = np.zeros(0) if baked else model.param_values()
+        try:
+            self.library: Path | None = cached_library(source.source)
+        except CompilerNotFound as exc:
+            warnings.warn(f"{exc}; using the CasADi virtual machine (slower, same results)", RuntimeWarning,
+                          stacklevel=3)
+            self.library = None
+        if self.library is None:
+            self.functions = dict(source.functions)
+            self._rollout_c = None
+        else:
+            self.functions = {name: ca.external(source.functions[name].name(), str(self.library))
+                              for name in FUNCTION_NAMES}
+            rollout = getattr(ctypes.CDLL(str(self.library)), f"{source.prefix}_rollout")
+            rollout.argtypes = [_DOUBLE_P, _DOUBLE_P, _DOUBLE_P, ctypes.c_double, ctypes.c_long, _DOUBLE_P]
+            rollout.restype = ctypes.c_int
+            self._rollout_c = rollout
+        self._x, self._u, self._p = np.zeros(self.n_x), np.zeros(self.n_u), np.zeros(self.n_p)
+        self._dt = np.zeros(1)
+        self._xdot, self._x_next = np.zeros(self.n_x), np.zeros(self.n_x)
+        # Jacobian outputs are column-major in CasADi: bind Fortran-ordered arrays.
+        self._A = np.zeros((self.n_x, self.n_x), order="F")
+        self._B = np.zeros((self.n_x, self.n_u), order="F")
+        self._ode = self._bind("ode", [self._x, self._u, self._p], [self._xdot])
+        self._jac = self._bind("jacobians", [self._x, self._u, self._p], [self._A, self._B])
+        self._step = self._bind("step", [self._x, self._u, self._p, self._dt], [self._x_next])
+
+    def _bind(self, name, inputs, outputs):
+        buffer, evaluate = self.functions[name].buffer()
+        for i, array in enumerate(inputs):
+            buffer.set_arg(i, memoryview(array.reshape(-1, order="A")))
+        for i, array in enumerate(outputs):
+            buffer.set_res(i, memoryview(array.reshape(-1, order="A")))
+        return buffer, evaluate  # the buffer object must stay alive as long as evaluate is used
+
+    # ------------------------------------------------------------------ argument handling
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return self.model.state_names
+
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        return self.model.input_names
+
+    @property
+    def param_names(self) -> tuple[str, ...]:
+        return () if self.baked else self.model.param_names
+
+    def _load(self, x, u, p) -> None:
+        self._x[:] = _vector(x, self.n_x, "x")
+        self._u[:] = _vector(u, self.n_u, "u")
+        self._p[:] = self._params(p)
+
+    def _params(self, p) -> np.ndarray:
+        if p is None:
+            return self._default_p
+        if self.baked:
+            raise ValueError("this GeneratedModel is baked (values folded in): call it without p")
+        return _vector(p, self.n_p, "p")
+
+    # ------------------------------------------------------------------ evaluations
+    def ode(self, x, u, p=None) -> np.ndarray:
+        """State derivative ``f(x, u, p)``.
+
+        Parameters
+        ----------
+        x : array_like, shape (n_x,)
+            State [m/s, rad/s, m, rad].
+        u : array_like, shape (n_u,)
+            Inputs [RPM, rad, N, N m, m/s].
+        p : array_like, shape (n_p,), optional
+            Parameters in ``param_names`` order; default the model's vehicle values (omit when baked).
+
+        Returns
+        -------
+        ndarray, shape (n_x,)
+        """
+        self._load(x, u, p)
+        self._ode[1]()
+        return self._xdot.copy()
+
+    def jacobians(self, x, u, p=None) -> tuple[np.ndarray, np.ndarray]:
+        """Jacobians ``A = df/dx``, shape (n_x, n_x), and ``B = df/du``, shape (n_x, n_u) (CasADi AD).
+
+        Parameters as for :meth:`ode`.
+        """
+        self._load(x, u, p)
+        self._jac[1]()
+        return np.array(self._A), np.array(self._B)
+
+    def step(self, x, u, p=None, dt=0.01) -> np.ndarray:
+        """State after one classical RK4 step of ``dt`` [s] with ``u`` held constant; shape (n_x,).
+
+        Parameters as for :meth:`ode`.
+        """
+        self._load(x, u, p)
+        self._dt[0] = _positive(dt)
+        self._step[1]()
+        return self._x_next.copy()
+
+    def rollout(self, x0, U, p=None, dt=0.01) -> np.ndarray:
+        """Open-loop simulation: ``len(U)`` RK4 steps of ``dt`` [s] in one compiled call.
+
+        Parameters
+        ----------
+        x0 : array_like, shape (n_x,)
+            Initial state.
+        U : array_like, shape (N, n_u)
+            Input held over step ``k`` in row ``k``.
+        p : array_like, shape (n_p,), optional
+            Parameters; default the model's vehicle values (omit when baked).
+        dt : float
+            Step [s].
+
+        Returns
+        -------
+        ndarray, shape (N + 1, n_x)
+            States at t = 0, dt, ..., N dt; row 0 is ``x0``.
+        """
+        x0 = _vector(x0, self.n_x, "x0")
+        U = np.ascontiguousarray(U, dtype=float)
+        if U.ndim != 2 or U.shape[1] != self.n_u:
+            raise ValueError(f"U must have shape (N, {self.n_u}) (one row of inputs per step), got {U.shape}")
+        p = np.ascontiguousarray(self._params(p))
+        dt = _positive(dt)
+        X = np.empty((U.shape[0] + 1, self.n_x))
+        if self._rollout_c is None:
+            X[0] = x0
+            for k in range(U.shape[0]):
+                X[k + 1] = self.step(X[k], U[k], None if self.baked else p, dt)
+            return X
+        status = self._rollout_c(x0.ctypes.data_as(_DOUBLE_P), U.ctypes.data_as(_DOUBLE_P),
+                                 p.ctypes.data_as(_DOUBLE_P), dt, U.shape[0], X.ctypes.data_as(_DOUBLE_P))
+        if status:
+            raise RuntimeError(f"{self.source.prefix}_rollout failed (status {status})")
+        return X
+
+    def __repr__(self) -> str:
+        where = self.library if self.library is not None else "CasADi virtual machine"
+        return f"GeneratedModel({self.source.prefix}, {'baked' if self.baked else 'parametric'}, {where})"
+
+
+def _vector(value, size, name) -> np.ndarray:
+    array = np.asarray(value, dtype=float).ravel()
+    if array.shape != (size,):
+        raise ValueError(f"{name} must have {size} entries, got shape {np.shape(value)}")
+    return array
+
+
+def _positive(dt) -> float:
+    dt = float(dt)
+    if not dt > 0:
+        raise ValueError(f"dt must be a positive number of seconds, got {dt}")
+    return dt
