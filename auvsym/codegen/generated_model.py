@@ -25,7 +25,7 @@ __all__ = ["GeneratedModel", "generate"]
 _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
 
 
-def generate(model, baked: bool = False, param_values=None) -> GeneratedModel:
+def generate(model, baked: bool = False, param_values=None, cache: Path | None = None) -> GeneratedModel:
     """Generate, compile (cached) and load the numerical functions of ``model``.
 
     Parameters
@@ -37,12 +37,15 @@ def generate(model, baked: bool = False, param_values=None) -> GeneratedModel:
         The default keeps the parameters as inputs, so one library serves every coefficient set.
     param_values : array_like, shape (n_p,), optional
         Values for a baked build (default: the model's vehicle values).
+    cache : Path, optional
+        Cache folder (default ``$AUVSYM_CACHE_DIR`` or the user cache folder, see
+        :func:`auvsym.codegen.cache.cache_dir`).
 
     Returns
     -------
     GeneratedModel
     """
-    return GeneratedModel(model, c_source(model, baked=baked, param_values=param_values), baked)
+    return GeneratedModel(model, c_source(model, baked=baked, param_values=param_values), baked, cache)
 
 
 class GeneratedModel:
@@ -65,7 +68,7 @@ class GeneratedModel:
         The generated C and its stamp (``source.input_hash``).
     """
 
-    def __init__(self, model, source: CSource, baked: bool):
+    def __init__(self, model, source: CSource, baked: bool, cache: Path | None = None):
         self.model = model
         self.baked = baked
         self.source = source
@@ -73,7 +76,7 @@ class GeneratedModel:
         self.n_p = 0 if baked else len(model.param_names)
         self._default_p = np.zeros(0) if baked else model.param_values()
         try:
-            self.library: Path | None = cached_library(source.source)
+            self.library: Path | None = cached_library(source.source, cache)
         except CompilerNotFound as exc:
             warnings.warn(f"{exc}; using the CasADi virtual machine (slower, same results)", RuntimeWarning,
                           stacklevel=3)
