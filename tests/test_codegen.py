@@ -66,7 +66,7 @@ def test_jacobians_match_sympy_differentiation(cavr, dof):
     model = auvsym.build_model(cavr, dof=dof)
     compiled = generate(model)
     p = model.param_values()
-    values = dict(zip(model.params, p))
+    values = dict(zip(model.params, p, strict=True))
     inverse_mass = np.linalg.inv(np.array(model.mass_matrix.subs(values), dtype=float))
     states, inputs = list(model.states), list(model.inputs)
     # M is constant, so d(M^-1 f)/dx = M^-1 df/dx: SymPy differentiates the forcing only.
@@ -107,7 +107,7 @@ def test_rollout_matches_a_python_rk4_loop_over_the_sympy_reference(variant):
     np.testing.assert_array_equal(X[0], x0)
     reference = _python_rk4(model, x0, U, 0.02)
     assert np.abs(X[-1] - X[0]).max() > 1.0  # the vehicle moved
-    for row, ref in zip(X, reference):
+    for row, ref in zip(X, reference, strict=True):
         assert_close(row, ref, 1e-10)
     stepped = compiled.step(X[100], U[100], dt=0.02)
     assert_close(stepped, X[101], 1e-13, "step() vs rollout")
@@ -155,7 +155,7 @@ def test_structured_solve_is_exact_on_a_random_sparse_system():
     A = ca.SX.sym("A", ca.Sparsity.dense(7, 7))
     b = ca.SX.sym("b", 7)
     A_sparse = ca.SX(7, 7)  # structurally empty
-    for i, j in zip(*np.nonzero(pattern)):
+    for i, j in zip(*np.nonzero(pattern), strict=True):
         A_sparse[i, j] = A[i, j]
     solve = ca.Function("solve", [A, b], [solve_structured(A_sparse, b)])
     assert A_sparse.nnz() == pattern.sum()

@@ -72,10 +72,9 @@ def write_generated(root: Path, vehicles=None, progress: bool = False) -> Path:
     """
     from tqdm import tqdm
 
+    from .. import __version__
     from ..model import build_model
     from ..vehicle import load_vehicle
-
-    from .. import __version__
 
     root = Path(root)
     vehicles = [load_vehicle(name) for name in BUNDLED_VEHICLES] if vehicles is None else list(vehicles)

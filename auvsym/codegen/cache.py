@@ -11,6 +11,7 @@ and an entry that fails them is moved aside and rebuilt.
 from __future__ import annotations
 
 import functools
+import getpass
 import hashlib
 import json
 import os
@@ -19,6 +20,7 @@ import subprocess
 import sys
 import tempfile
 import uuid
+import warnings
 from pathlib import Path
 
 from ..errors import AuvsymError
@@ -120,7 +122,7 @@ def cached_library(source: str, root: Path | None = None) -> Path:
     AuvsymError
         If the compiler rejects the source (its message is included).
     """
-    root = Path(root) if root is not None else cache_dir()
+    root = Path(root) if root is not None else _writable(cache_dir())
     key = cache_key(source)
     entry = root / key[:2] / key
     for _ in range(3):
@@ -132,6 +134,19 @@ def cached_library(source: str, root: Path | None = None) -> Path:
     if entry_is_valid(entry, key):
         return entry / _LIBRARY
     raise AuvsymError(f"cache entry {entry} keeps failing its checksums; delete it or set AUVSYM_CACHE_DIR")
+
+
+def _writable(root: Path) -> Path:
+    """``root``, or a per-user folder in the temporary directory if ``root`` cannot be created."""
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+        return root
+    except OSError as exc:
+        fallback = Path(tempfile.gettempdir()) / f"auvsym-cache-{getpass.getuser()}"
+        warnings.warn(f"cache folder {root} is not usable ({exc.strerror}); using {fallback} "
+                      "(set AUVSYM_CACHE_DIR to choose)", RuntimeWarning, stacklevel=3)
+        fallback.mkdir(parents=True, exist_ok=True)
+        return fallback
 
 
 def _discard(entry: Path) -> None:

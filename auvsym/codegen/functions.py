@@ -10,6 +10,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from .sparse_solve import solve_structured
 from .translate import CasadiModel
 
 __all__ = ["model_functions", "FUNCTION_NAMES"]
@@ -33,8 +34,10 @@ def model_functions(model, prefix: str = "", param_values=None) -> dict[str, ca.
     -------
     dict of casadi.Function
         ``ode``: (x, u, p) -> xdot, shapes (n_x,), (n_u,), (n_p,) -> (n_x,);
-        ``jacobians``: (x, u, p) -> (A = df/dx (n_x, n_x), B = df/du (n_x, n_u)), from CasADi's
-        algorithmic differentiation; all outputs are dense (column-major in C);
+        ``jacobians``: (x, u, p) -> (A = df/dx (n_x, n_x), B = df/du (n_x, n_u)), CasADi's
+        algorithmic
+        differentiation of the forcing and kinematics, then ``M^-1`` applied per column; all outputs are
+        dense (column-major in C);
         ``step``: (x, u, p, dt) -> x after one classical Runge-Kutta step of ``dt`` seconds with ``u``
         held constant;
         ``rk4_constants``: (p, dt) -> c, every sub-expression of the step that depends on ``p`` and
@@ -43,19 +46,25 @@ def model_functions(model, prefix: str = "", param_values=None) -> dict[str, ca.
     """
     cm = CasadiModel(model)
     x, u, p = cm.x, cm.u, cm.p
-    xdot = cm.xdot
+    n_nu = cm.mass.shape[0]
+    z = ca.vertcat(x, u)
+    df_dz = ca.jacobian(cm.forcing, z)
+    # M is constant, so d(M^-1 f)/dz = M^-1 df/dz: one structured solve per column of df/dz.
+    dnu_dz = ca.horzcat(*[solve_structured(cm.mass, df_dz[:, j]) for j in range(z.numel())])
+    jacobian = ca.vertcat(dnu_dz, ca.jacobian(cm.xdot[n_nu:], z))
+    xdot, A, B = cm.xdot, jacobian[:, :x.numel()], jacobian[:, x.numel():]
     if param_values is not None:
         values = np.asarray(param_values, dtype=float).ravel()
         if values.shape != (p.numel(),):
             raise ValueError(f"param_values must have {p.numel()} entries (model.param_names), got {values.shape}")
-        # Evaluating the expression with numbers for p folds every constant sub-expression.
-        xdot = ca.Function("fold", [x, u, p], [xdot])(x, u, ca.DM(values))
+        # Evaluating the expressions with numbers for p folds every constant sub-expression.
+        xdot, A, B = ca.Function("fold", [x, u, p], [xdot, A, B])(x, u, ca.DM(values))
         p = ca.SX.sym("p", 0)
-    xdot = ca.cse(xdot)
+    xdot, jacobian = ca.cse(xdot), ca.cse(ca.horzcat(A, B))
+    A, B = jacobian[:, :x.numel()], jacobian[:, x.numel():]
     name = (prefix + "_") if prefix else ""
     ode = ca.Function(f"{name}ode", [x, u, p], [ca.densify(xdot)], ["x", "u", "p"], ["xdot"])
-    jacobians = ca.Function(f"{name}jacobians", [x, u, p],
-                            [ca.densify(ca.cse(ca.jacobian(xdot, x))), ca.densify(ca.cse(ca.jacobian(xdot, u)))],
+    jacobians = ca.Function(f"{name}jacobians", [x, u, p], [ca.densify(A), ca.densify(B)],
                             ["x", "u", "p"], ["A", "B"])
     dt = ca.SX.sym("dt")
     k1 = ode(x, u, p)

@@ -34,7 +34,7 @@ def solve_structured(A: ca.SX, b: ca.SX) -> ca.SX:
     if A.shape != (n, n) or b.shape != (n, 1):
         raise ValueError(f"solve_structured needs A (n, n) and b (n, 1), got {A.shape} and {b.shape}")
     rows, cols = A.sparsity().get_triplet()
-    a = {(i, j): A[i, j] for i, j in zip(rows, cols)}
+    a = {(i, j): A[i, j] for i, j in zip(rows, cols, strict=True)}
     rhs = [b[i] for i in range(n)]
     remaining = set(range(n))
     order = []

@@ -68,7 +68,10 @@ def to_casadi(expr: sp.Expr, mapping: dict[sp.Symbol, ca.SX], _memo: dict | None
         result = None
         for value, condition in reversed(expr.args):
             v = to_casadi(value, mapping, memo, constants)
-            result = v if condition is sp.true else ca.if_else(_condition(condition, mapping, memo, constants), v, result)
+            if condition is sp.true:
+                result = v
+            else:
+                result = ca.if_else(_condition(condition, mapping, memo, constants), v, result)
     elif isinstance(expr, (sp.Max, sp.Min)):
         op = ca.fmax if isinstance(expr, sp.Max) else ca.fmin
         args = [to_casadi(a, mapping, memo, constants) for a in expr.args]
