@@ -40,6 +40,8 @@ def test_the_parameters_are_inputs_of_the_compiled_code(variant):
     for _ in range(20):
         x, u = random_state(model, rng), random_input(model, rng)
         assert_close(compiled.ode(x, u, p), model.rhs(x, u, p), 1e-12)
+        # Omitting p goes back to the vehicle's own values.
+        assert_close(compiled.ode(x, list(u)), model.rhs(x, u), 1e-12)
 
 
 def test_jacobians_match_central_finite_differences(variant):

@@ -70,22 +70,32 @@ class NumpyModel:
 
 @dataclass(frozen=True)
 class BenchRow:
-    """One figure: seconds for the compiled code, the numpy baseline (None if not applicable), the target."""
+    """One figure: seconds for the compiled code, the numpy baseline (None if not applicable), the target.
+
+    ``compiled`` is wall-clock time; ``cpu`` the CPU time of this thread over the same run, which
+    other jobs on a busy machine do not inflate.
+    """
 
     figure: str
     compiled: float
+    cpu: float
     target: float
     baseline: float | None = None
     note: str = ""
 
 
 def _best(function, repeats: int) -> float:
-    times = []
+    return _best_wall_cpu(function, repeats)[0]
+
+
+def _best_wall_cpu(function, repeats: int) -> tuple[float, float]:
+    walls, cpus = [], []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.thread_time()
         function()
-        times.append(time.perf_counter() - start)
-    return min(times)
+        walls.append(time.perf_counter() - start)
+        cpus.append(time.thread_time() - start_cpu)
+    return min(walls), min(cpus)
 
 
 def _bound_batch(function, batch: int, arrays):
@@ -104,7 +114,7 @@ def _bound_batch(function, batch: int, arrays):
 
 
 def run_benchmarks(vehicle: str = "remus100_cavr", dof: int = 6, steps: int = 100_000, dt: float = 0.01,
-                   baseline_steps: int = 500, batch: int = 10_000, repeats: int = 5, progress: bool = False
+                   baseline_steps: int = 500, batch: int = 1000, repeats: int = 5, progress: bool = False
                    ) -> list[BenchRow]:
     """Time the generated code of one model and its numpy baseline.
 
@@ -143,9 +153,7 @@ def run_benchmarks(vehicle: str = "remus100_cavr", dof: int = 6, steps: int = 10
         compiled = generate(model, cache=cache)
         cold = time.perf_counter() - start
         bar.update()
-        start = time.perf_counter()
-        generate(build_model(load_vehicle(vehicle), dof=dof), cache=cache)
-        warm = time.perf_counter() - start
+        warm, warm_cpu = _best_wall_cpu(lambda: generate(build_model(load_vehicle(vehicle), dof=dof), cache=cache), 1)
         bar.update()
     if compiled.library is None:
         raise RuntimeError("auvsym bench needs a C compiler (set CC)")
@@ -159,37 +167,41 @@ def run_benchmarks(vehicle: str = "remus100_cavr", dof: int = 6, steps: int = 10
     baseline = NumpyModel(model, p)
 
     keep_ode, ode_batch = _bound_batch(compiled.source.functions["ode"], batch, [X, Uin, p])
-    rhs = _best(ode_batch, repeats) / batch
-    n_base = 2000
+    # Short batches, many repeats: the best one ran without being preempted by other jobs.
+    rhs, rhs_cpu = (t / batch for t in _best_wall_cpu(ode_batch, 20 * repeats))
+    n_base = min(batch, 1000)
     rhs_numpy = _best(lambda: [baseline.rhs(X[i], Uin[i]) for i in range(n_base)], 1) / n_base
     rhs_python = _best(lambda: [compiled.ode(X[i], Uin[i]) for i in range(n_base)], 1) / n_base
     bar.update()
 
     keep_jac, jac_batch = _bound_batch(compiled.source.functions["jacobians"], batch, [X, Uin, p])
-    jac = _best(jac_batch, repeats) / batch
+    jac, jac_cpu = (t / batch for t in _best_wall_cpu(jac_batch, 20 * repeats))
     jac_numpy = _best(lambda: [baseline.jacobians(X[i], Uin[i]) for i in range(50)], 1) / 50
     bar.update()
 
     x0 = X[0].copy()
     U = np.tile(Uin[0], (steps, 1))
-    roll = _best(lambda: compiled.rollout(x0, U, dt=dt), repeats)
+    roll, roll_cpu = _best_wall_cpu(lambda: compiled.rollout(x0, U, dt=dt), repeats)
     roll_numpy = _best(lambda: baseline.rollout(x0, U[:baseline_steps], dt), 1) * steps / baseline_steps
     bar.update()
     baked = generate(model, baked=True)
-    roll_baked = _best(lambda: baked.rollout(x0, U, dt=dt), repeats)
+    roll_baked, roll_baked_cpu = _best_wall_cpu(lambda: baked.rollout(x0, U, dt=dt), repeats)
     bar.update()
     bar.close()
     del keep_ode, keep_jac
     name = f"{model.vehicle.name} {dof}DOF"
     return [
-        BenchRow(f"RHS evaluation, compiled C ({name})", rhs, 0.3e-6, rhs_numpy,
-                 f"from Python through bound buffers: {rhs_python * 1e6:.2f} us per call"),
-        BenchRow(f"{steps}-step RK4 rollout, dt = {dt} s, one call", roll, 60e-3, roll_numpy,
-                 f"numpy loop timed over {baseline_steps} steps and scaled; baked build: {roll_baked * 1e3:.1f} ms"),
-        BenchRow("Jacobians (A, B), compiled C", jac, 2e-6, jac_numpy,
+        BenchRow(f"RHS evaluation, compiled C ({name})", rhs, rhs_cpu, 0.3e-6, rhs_numpy,
+                 f"batches of {batch} in one call; from Python through bound buffers: "
+                 f"{rhs_python * 1e6:.2f} us per call"),
+        BenchRow(f"{steps}-step RK4 rollout, dt = {dt} s, one call", roll, roll_cpu, 60e-3, roll_numpy,
+                 f"numpy loop timed over {baseline_steps} steps and scaled; baked build: "
+                 f"{roll_baked * 1e3:.1f} ms wall, {roll_baked_cpu * 1e3:.1f} ms cpu"),
+        BenchRow("Jacobians (A, B), compiled C", jac, jac_cpu, 2e-6, jac_numpy,
                  "baseline: central finite differences of the numpy RHS"),
-        BenchRow("cold generate + compile (build_model included)", cold, 20.0),
-        BenchRow("warm load from the cache (build_model included)", warm, 0.5),
+        BenchRow("cold generate + compile (build_model included)", cold, cold, 20.0,
+                 note="wall time (the compiler runs in a child process)"),
+        BenchRow("warm load from the cache (build_model included)", warm, warm_cpu, 0.5),
     ]
 
 
@@ -203,15 +215,20 @@ def _seconds(value: float | None) -> str:
 
 
 def format_report(rows: list[BenchRow]) -> str:
-    """The rows as a text table with the ratio to the numpy baseline and to the target."""
-    lines = [f"{'figure':<52} {'compiled':>10} {'target':>9} {'numpy':>10} {'speed-up':>9}  met"]
+    """The rows as a text table with the ratio to the numpy baseline and to the target.
+
+    "met" compares the wall time with the target, and says "cpu" when only the CPU time meets it
+    (the machine was busy with other jobs).
+    """
+    lines = [f"{'figure':<52} {'wall':>9} {'cpu':>9} {'target':>9} {'numpy':>9} {'speed-up':>8}  met"]
     for row in rows:
         ratio = f"{row.baseline / row.compiled:.0f}x" if row.baseline else "-"
-        met = "yes" if row.compiled <= row.target else "NO"
-        lines.append(f"{row.figure:<52} {_seconds(row.compiled):>10} {_seconds(row.target):>9} "
-                     f"{_seconds(row.baseline):>10} {ratio:>9}  {met}")
+        met = "yes" if row.compiled <= row.target else ("cpu" if row.cpu <= row.target else "NO")
+        lines.append(f"{row.figure:<52} {_seconds(row.compiled):>9} {_seconds(row.cpu):>9} "
+                     f"{_seconds(row.target):>9} {_seconds(row.baseline):>9} {ratio:>8}  {met}")
         if row.note:
             lines.append(f"    {row.note}")
-    lines.append(f"compiler: {os.environ.get('CC', 'cc')} -O3 -fPIC (no fast-math); machine load affects the "
-                 "baseline, which runs once")
+    load = ", ".join(f"{v:.1f}" for v in os.getloadavg()) if hasattr(os, "getloadavg") else "unknown"
+    lines.append(f"compiler: {os.environ.get('CC', 'cc')} -O3 -fPIC (no fast-math); load average {load} on "
+                 f"{os.cpu_count()} CPUs; speed-up = numpy wall / compiled wall, both from this run")
     return "\n".join(lines)

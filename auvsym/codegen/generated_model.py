@@ -91,7 +91,8 @@ class GeneratedModel:
             rollout.argtypes = [_DOUBLE_P, _DOUBLE_P, _DOUBLE_P, ctypes.c_double, ctypes.c_long, _DOUBLE_P]
             rollout.restype = ctypes.c_int
             self._rollout_c = rollout
-        self._x, self._u, self._p = np.zeros(self.n_x), np.zeros(self.n_u), np.zeros(self.n_p)
+        self._x, self._u, self._p = np.zeros(self.n_x), np.zeros(self.n_u), self._default_p.copy()
+        self._p_is_custom = False
         self._dt = np.zeros(1)
         self._xdot, self._x_next = np.zeros(self.n_x), np.zeros(self.n_x)
         # Jacobian outputs are column-major in CasADi: bind Fortran-ordered arrays.
@@ -112,20 +113,29 @@ class GeneratedModel:
     # ------------------------------------------------------------------ argument handling
     @property
     def state_names(self) -> tuple[str, ...]:
+        """Order of ``x`` (the Model's)."""
         return self.model.state_names
 
     @property
     def input_names(self) -> tuple[str, ...]:
+        """Order of ``u`` (the Model's)."""
         return self.model.input_names
 
     @property
     def param_names(self) -> tuple[str, ...]:
+        """Order of ``p`` (the Model's; empty for a baked build)."""
         return () if self.baked else self.model.param_names
 
     def _load(self, x, u, p) -> None:
-        self._x[:] = _vector(x, self.n_x, "x")
-        self._u[:] = _vector(u, self.n_u, "u")
-        self._p[:] = self._params(p)
+        # Fast path for float arrays of the right shape; everything else is checked and converted.
+        for buffer, value, name in ((self._x, x, "x"), (self._u, u, "u")):
+            if type(value) is np.ndarray and value.shape == buffer.shape:
+                buffer[:] = value
+            else:
+                buffer[:] = _vector(value, buffer.size, name)
+        if p is not None or self._p_is_custom:
+            self._p[:] = self._params(p)
+            self._p_is_custom = p is not None
 
     def _params(self, p) -> np.ndarray:
         if p is None:
