@@ -173,3 +173,18 @@ def test_compile_function_keeps_the_name_and_signature():
     y, s = compiled([1.0, 2.0, 3.0])
     np.testing.assert_array_equal(np.array(y).ravel(), [1, 4, 9])
     assert float(s) == 6.0
+
+
+@pytest.mark.parametrize("options", [
+    dict(dof=6, inputs="both", current=False), dict(dof=6, roll="free", ctt_speed_loss=True),
+    dict(dof=6, pitch_righting="uncorrected", inputs="forces"), dict(dof=3, equations="printed"),
+    dict(dof=3, inputs="both", ctt_speed_loss=True, pitch_righting="w_plus_b"),
+], ids=lambda o: ",".join(f"{k}={v}" for k, v in o.items()))
+def test_every_model_option_translates_exactly(cavr, options):
+    model = auvsym.build_model(cavr, **options)
+    functions = casadi_functions(model)
+    p = model.param_values()
+    rng = np.random.default_rng(19)
+    for _ in range(30):
+        x, u = random_state(model, rng), random_input(model, rng)
+        assert_close(np.array(functions["ode"](x, u, p)).ravel(), model.rhs(x, u, p), 1e-12)

@@ -33,6 +33,8 @@ class CSource:
         Text of ``{prefix}.c`` and ``{prefix}.h``.
     input_hash : str
         SHA-256 of the equations, names and options the code was generated from (not the values).
+    stamp : str
+        The comment that opens both files: argument order, options, versions and input hash.
     functions : dict of casadi.Function
         The SX Functions the code was generated from (see :func:`auvsym.codegen.functions.model_functions`).
     """
@@ -41,6 +43,7 @@ class CSource:
     source: str
     header: str
     input_hash: str
+    stamp: str
     functions: dict
 
 
@@ -103,7 +106,7 @@ def c_source(model, baked: bool = False, param_values=None) -> CSource:
               + _HEADER_EXTRA.format(prefix=prefix, nx=len(model.state_names), nu=len(model.input_names),
                                      np=0 if baked else len(model.param_names), PREFIX=prefix.upper())
               + f"\n#endif /* {guard} */\n")
-    return CSource(prefix, source, header, input_hash, functions)
+    return CSource(prefix, source, header, input_hash, stamp, functions)
 
 
 def _names(names) -> str:

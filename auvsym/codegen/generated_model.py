@@ -65,7 +65,7 @@ class GeneratedModel:
         ``ode``, ``jacobians``, ``step`` as loaded (``casadi.external``, or SX on the fallback),
         for symbolic use in optimisers.
     source : CSource
-        The generated C and its stamp (``source.input_hash``).
+        The generated C and its stamp (``source.stamp``: argument order, versions, ``source.input_hash``).
     """
 
     def __init__(self, model, source: CSource, baked: bool, cache: Path | None = None):
