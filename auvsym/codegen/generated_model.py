@@ -62,8 +62,9 @@ class GeneratedModel:
     library : Path or None
         The compiled shared library in the cache; None on the virtual-machine fallback.
     functions : dict of casadi.Function
-        ``ode``, ``jacobians``, ``step`` as loaded (``casadi.external``, or SX on the fallback),
-        for symbolic use in optimisers.
+        ``ode``, ``jacobians``, ``step``, ``rk4_constants``, ``rk4_step`` as loaded
+        (``casadi.external``, or SX on the fallback), for symbolic use in optimisers; see
+        :func:`auvsym.codegen.functions.model_functions` for their signatures.
     source : CSource
         The generated C and its stamp (``source.stamp``: argument order, versions, ``source.input_hash``).
     """
