@@ -1,6 +1,7 @@
 """The compile cache: hits, rebuilds on change, corrupt and partial entries, concurrent builders, no compiler."""
 
 import json
+import os
 import subprocess
 import sys
 import textwrap
@@ -104,7 +105,7 @@ def test_concurrent_builders_share_one_valid_entry(tmp_path, source3):
         from auvsym.codegen.cache import cached_library
         print(cached_library(Path({str(source_file)!r}).read_text(), Path({str(tmp_path / 'cache')!r})))
     """)
-    env = {"PYTHONPATH": str(REPO), "PATH": "/usr/bin:/bin"}
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
     runs = [subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                              text=True, env=env) for _ in range(2)]
     outputs = [run.communicate(timeout=120) for run in runs]

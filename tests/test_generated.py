@@ -57,8 +57,7 @@ def test_a_coefficient_value_does_not_change_the_code_but_an_equation_does(cavr,
 @pytest.fixture(scope="module")
 def c_driver(tmp_path_factory):
     compiler = shutil.which("cc")
-    if compiler is None:
-        pytest.skip("no C compiler")
+    assert compiler, "the standalone C test needs a C compiler named cc"
     folder = tmp_path_factory.mktemp("driver")
     built = {}
     for dof in (6, 3):
