@@ -1,0 +1,230 @@
+"""Analysis of the linear models across speed: modes, controllability and depth authority.
+
+Depth authority
+---------------
+Depth z is a pure integrator of the vertical-plane motion (nothing depends on z), so a steady-state
+gain from an actuator to depth does not exist. Authority is therefore measured on depth *amplitude
+at a frequency*: ``A(omega) = |G_z(j omega)| * full_scale`` [m] is the depth amplitude a full-scale
+sinusoidal command at ``omega`` produces in the linear model, and the *authority bandwidth* is the
+frequency at which ``A = 1 m``. The depth-rate gain ``s G_z`` at DC is also reported where it is
+finite (it is not at zero speed: heave and pitch damping are quadratic, zero slope at rest).
+
+Full scale is the stern-plane limit ``stern_max`` for the fins and, for the two VCTTs commanded
+together, their symmetric pair force ``2 min(k_down, k_up) n_max^2``. The VCTT law is quadratic
+(F = k n|n|), so its RPM gain 2 k |n0| depends on the trim RPM and vanishes at n0 = 0; the VCTT is
+therefore linearised in *force* (the column df/dF is exact at any n because the force enters the
+equations linearly). The stern-plane force is ``Z_uu_ds u^2 delta_s``, so its authority falls as u^2.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from .linearize import jacobian_function, linear_states
+
+__all__ = ["VERTICAL_STATES", "DepthAuthority", "modes", "controllability", "vctt_force_columns",
+           "depth_plants", "depth_authority", "authority_sweep", "crossover_speed"]
+
+#: The vertical-plane states whose controllability decides depth control (u is left out: the
+#: propeller holds it and it couples only weakly).
+VERTICAL_STATES = ("w", "q", "z", "theta")
+
+
+def modes(sys: control.StateSpace) -> list[dict]:
+    """Eigenvalues of ``sys.A`` with natural frequency, damping ratio and time constant.
+
+    Returns
+    -------
+    list of dict
+        ``eigenvalue`` (complex, 1/s), ``wn`` [rad/s], ``zeta`` [-], ``tau`` [s] (1/|Re|, inf on the
+        imaginary axis), ``stable`` (Re < 0), sorted by real part.
+    """
+    out = []
+    for lam in sorted(np.linalg.eigvals(sys.A), key=lambda z: (z.real, z.imag)):
+        wn = abs(lam)
+        out.append({"eigenvalue": complex(lam), "wn": wn, "zeta": -lam.real / wn if wn > 0 else 1.0,
+                    "tau": 1 / abs(lam.real) if lam.real != 0 else np.inf, "stable": lam.real < 0})
+    return out
+
+
+def controllability(sys: control.StateSpace, inputs, states=VERTICAL_STATES, scale=None) -> dict:
+    """Controllability of the subsystem ``states`` from the inputs ``inputs``.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        From :func:`auvsym.linearize`.
+    inputs : sequence of str
+        Input labels of ``sys`` to use.
+    states : sequence of str
+        States kept (the rest are dropped; default the vertical plane w, q, z, theta).
+    scale : dict, optional
+        Full-scale value of each input (columns are multiplied by it so that singular values compare
+        actuators fairly); default 1.
+
+    Returns
+    -------
+    dict
+        ``rank`` (numerical rank of the controllability matrix, tolerance 1e-9 of its size),
+        ``full`` (rank == number of states), ``sigma_min`` (smallest singular value: 0 when not
+        controllable; how far from losing it otherwise).
+    """
+    si = [sys.state_labels.index(s) for s in states]
+    ui = [sys.input_labels.index(u) for u in inputs]
+    A = sys.A[np.ix_(si, si)]
+    B = sys.B[np.ix_(si, ui)] * np.array([1.0 if scale is None else scale.get(u, 1.0) for u in inputs])
+    sigma = np.linalg.svd(control.ctrb(A, B), compute_uv=False)
+    rank = int(np.sum(sigma > 1e-9 * max(1.0, len(states))))
+    return {"rank": rank, "full": rank == len(states), "sigma_min": float(sigma[len(states) - 1])}
+
+
+def vctt_force_columns(model, op) -> np.ndarray:
+    """df/dF of the two VCTTs commanded together (pure heave force), per N of total force, shape (n_x,).
+
+    The thrust enters the equations linearly, so ``df/dn / (dF/dn)`` evaluated at any n > 0 is the
+    exact force column, even at trims where the VCTTs are off (n0 = 0, where df/dn = 0).
+    """
+    u = np.array(op.u, dtype=float)
+    n_ref = 1000.0
+    for name in ("n_vctt_fwd", "n_vctt_aft"):
+        u[model.input_index(name)] = n_ref
+    _, B = jacobian_function(model)(op.x, u, model.param_values())
+    B = np.asarray(B)
+    slope = 2 * model.vehicle["k_down"] * n_ref
+    # Each thruster gives half of the total force.
+    return 0.5 * (B[:, model.input_index("n_vctt_fwd")] + B[:, model.input_index("n_vctt_aft")]) / slope
+
+
+def depth_plants(model, op, sys: control.StateSpace | None = None) -> dict[str, control.StateSpace]:
+    """SISO depth plants at ``op``: stern plane [rad] -> depth [m] and VCTT pair force [N] -> depth [m].
+
+    Returns
+    -------
+    dict
+        ``"fins"``: delta_s -> z; ``"vctt_force"``: total VCTT force -> z; ``"vctt"``: common VCTT
+        command [RPM, both thrusters] -> z at the trim RPM (zero gain where the trim RPM is 0).
+    """
+    from .linearize import linearize
+
+    sys = linearize(model, op) if sys is None else sys
+    keep = [model.state_index(n) for n in linear_states(model)]
+    b_force = vctt_force_columns(model, op)[keep]
+    z = sys.output_labels.index("depth")
+    C = sys.C[[z], :]
+    b_fins = sys.B[:, [sys.input_labels.index("delta_s")]]
+    b_rpm = (sys.B[:, [sys.input_labels.index("n_vctt_fwd")]] + sys.B[:, [sys.input_labels.index("n_vctt_aft")]])
+    names = dict(states=list(sys.state_labels), outputs=["depth"])
+    return {"fins": control.ss(sys.A, b_fins, C, 0, inputs=["delta_s"], **names),
+            "vctt_force": control.ss(sys.A, b_force[:, None], C, 0, inputs=["F_vctt"], **names),
+            "vctt": control.ss(sys.A, b_rpm, C, 0, inputs=["n_vctt"], **names)}
+
+
+@dataclass(frozen=True)
+class DepthAuthority:
+    """Depth authority of the stern plane and of the VCTT pair at one operating point.
+
+    Attributes
+    ----------
+    speed : float
+        Surge speed [m/s].
+    omega : float
+        Frequency the amplitudes are evaluated at [rad/s].
+    fins, vctt : float
+        Depth amplitude of a full-scale command at ``omega`` [m].
+    fins_bandwidth, vctt_bandwidth : float
+        Frequency where that amplitude is 1 m [rad/s] (0 if never).
+    fins_heave, vctt_heave : float
+        Full-scale heave acceleration |w_dot| [m/s^2] straight from B (falls as u^2 for the fins).
+    """
+
+    speed: float
+    omega: float
+    fins: float
+    vctt: float
+    fins_bandwidth: float
+    vctt_bandwidth: float
+    fins_heave: float
+    vctt_heave: float
+
+
+def _full_scale(model):
+    v = model.vehicle
+    return v["stern_max"], 2 * min(v["k_down"], v["k_up"]) * max(abs(n) for n in v["n_vctt_range"]) ** 2
+
+
+def _amplitude_bandwidth(plant, full_scale, grid):
+    mag = np.abs(plant(1j * grid)).ravel() * full_scale
+    above = np.nonzero(mag >= 1.0)[0]
+    if above.size == 0:
+        return 0.0
+    k = above[-1]
+    if k == grid.size - 1:
+        return float(grid[-1])
+    # Log-log interpolation between the last grid point above 1 m and the next one below.
+    t = np.log(mag[k]) / (np.log(mag[k]) - np.log(mag[k + 1]))
+    return float(np.exp(np.log(grid[k]) + t * (np.log(grid[k + 1]) - np.log(grid[k]))))
+
+
+def depth_authority(model, op, omega: float = 0.1, sys=None) -> DepthAuthority:
+    """Stern-plane and VCTT depth authority at ``op`` (see the module docstring for the definition).
+
+    Parameters
+    ----------
+    model : Model
+    op : OperatingPoint
+    omega : float
+        Evaluation frequency [rad/s] (default 0.1: a 60 s period, the scale of depth changes).
+    sys : control.StateSpace, optional
+        ``linearize(model, op)``, if already at hand.
+    """
+    plants = depth_plants(model, op, sys)
+    fin_scale, force_scale = _full_scale(model)
+    grid = np.logspace(-3, 1, 400)
+    w = list(plants["fins"].state_labels).index("w")
+    return DepthAuthority(
+        speed=op.speed, omega=omega,
+        fins=float(np.abs(plants["fins"](1j * omega))) * fin_scale,
+        vctt=float(np.abs(plants["vctt_force"](1j * omega))) * force_scale,
+        fins_bandwidth=_amplitude_bandwidth(plants["fins"], fin_scale, grid),
+        vctt_bandwidth=_amplitude_bandwidth(plants["vctt_force"], force_scale, grid),
+        fins_heave=float(abs(plants["fins"].B[w, 0])) * fin_scale,
+        vctt_heave=float(abs(plants["vctt_force"].B[w, 0])) * force_scale)
+
+
+def authority_sweep(model, ops, systems=None, omega: float = 0.1) -> list[DepthAuthority]:
+    """:func:`depth_authority` at each operating point (``systems`` from :func:`linearize_sweep`, optional)."""
+    systems = systems or [None] * len(ops)
+    return [depth_authority(model, op, omega, sys) for op, sys in zip(ops, systems)]
+
+
+def crossover_speed(authorities: list[DepthAuthority], measure: str = "amplitude") -> float | None:
+    """Lowest speed at which the stern plane becomes the stronger depth actuator.
+
+    Below it the VCTTs dominate. Linear interpolation of the ratio between grid speeds.
+
+    Parameters
+    ----------
+    authorities : list of DepthAuthority
+        Sorted by speed.
+    measure : {"amplitude", "bandwidth", "heave"}
+        Which authority to compare.
+
+    Returns
+    -------
+    float or None
+        Speed [m/s]; None if the fins never overtake the VCTTs on the grid.
+    """
+    fields = {"amplitude": ("fins", "vctt"), "bandwidth": ("fins_bandwidth", "vctt_bandwidth"),
+              "heave": ("fins_heave", "vctt_heave")}
+    if measure not in fields:
+        raise ValueError(f"measure={measure!r} is not one of {tuple(fields)}")
+    fin_key, vctt_key = fields[measure]
+    diff = np.array([getattr(a, fin_key) - getattr(a, vctt_key) for a in authorities])
+    speeds = np.array([a.speed for a in authorities])
+    for k in range(1, len(diff)):
+        if diff[k - 1] < 0 <= diff[k]:
+            return float(speeds[k - 1] + (speeds[k] - speeds[k - 1]) * -diff[k - 1] / (diff[k] - diff[k - 1]))
+    return None
