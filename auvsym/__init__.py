@@ -2,10 +2,12 @@
 with cross-tunnel thrusters (REMUS 100, Taylor 2017)."""
 
 from .errors import AuvsymError, UnitError, VehicleError
+from .linear import OperatingPoint, TrimInfeasibleError, linearize, trim, tune_pid
 from .model import Model, ModelOptions, build_model
 from .vehicle import Entry, Vehicle, bundled_vehicles, load_vehicle
 
 __version__ = "0.1.0"
 
 __all__ = ["AuvsymError", "UnitError", "VehicleError", "Model", "ModelOptions", "build_model", "Entry",
-           "Vehicle", "bundled_vehicles", "load_vehicle", "__version__"]
+           "Vehicle", "bundled_vehicles", "load_vehicle", "__version__",
+           "OperatingPoint", "TrimInfeasibleError", "linearize", "trim", "tune_pid"]

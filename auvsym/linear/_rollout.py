@@ -19,6 +19,7 @@ import casadi as ca
 import numpy as np
 
 from ..codegen import casadi_functions
+from .operating_point import actuator_limits
 
 __all__ = ["closed_loop_rollout"]
 
@@ -109,8 +110,6 @@ def closed_loop_rollout(model, op, *, z_ref: float, gains=(0.0, 0.0, 0.0), tf: f
 
 
 def _input_limits(model):
-    from .trim import actuator_limits
-
     lower = np.full(len(model.input_names), -np.inf)
     upper = np.full(len(model.input_names), np.inf)
     for name, (lo, hi) in actuator_limits(model).items():

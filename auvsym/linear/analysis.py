@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from .linearize import jacobian_function, linear_states
+from .state_space import jacobian_function, linear_states, linearize
 
 __all__ = ["VERTICAL_STATES", "DepthAuthority", "modes", "controllability", "vctt_force_columns",
            "depth_plants", "depth_authority", "authority_sweep", "crossover_speed"]
@@ -87,6 +87,9 @@ def vctt_force_columns(model, op) -> np.ndarray:
     The thrust enters the equations linearly, so ``df/dn / (dF/dn)`` evaluated at any n > 0 is the
     exact force column, even at trims where the VCTTs are off (n0 = 0, where df/dn = 0).
     """
+    if "n_vctt_fwd" not in model.input_names or not model.vehicle["k_down"] > 0:
+        raise ValueError(f"vehicle {model.vehicle.name} has no vertical CTTs (k_down = 0 or inputs without "
+                         "actuators): no VCTT authority to compute")
     u = np.array(op.u, dtype=float)
     n_ref = 1000.0
     for name in ("n_vctt_fwd", "n_vctt_aft"):
@@ -107,8 +110,6 @@ def depth_plants(model, op, sys: control.StateSpace | None = None) -> dict[str, 
         ``"fins"``: delta_s -> z; ``"vctt_force"``: total VCTT force -> z; ``"vctt"``: common VCTT
         command [RPM, both thrusters] -> z at the trim RPM (zero gain where the trim RPM is 0).
     """
-    from .linearize import linearize
-
     sys = linearize(model, op) if sys is None else sys
     keep = [model.state_index(n) for n in linear_states(model)]
     b_force = vctt_force_columns(model, op)[keep]

@@ -28,9 +28,10 @@ from dataclasses import dataclass, field, replace
 import control
 import numpy as np
 
+from ..errors import AuvsymError
 from ._rollout import closed_loop_rollout
-from .linearize import linearize
-from .trim import actuator_limits, trim
+from .state_space import linearize
+from .operating_point import actuator_limits, trim
 
 __all__ = ["CONTROLLERS", "PidSpec", "PidDesign", "NonlinearStep", "depth_plant", "pid_loop", "tune_pid",
            "tune_schedule", "evaluate_gains", "nonlinear_step", "seed_gains", "step_metrics"]
@@ -333,8 +334,6 @@ def tune_pid(model, speed: float | None = None, controller: str = "vctt", *, dep
     AuvsymError
         No PID on the scanned crossover range meets the targets.
     """
-    from ..errors import AuvsymError
-
     spec = spec or PidSpec()
     if speed is None and op is None:
         raise ValueError("tune_pid needs speed= or op=")

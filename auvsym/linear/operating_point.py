@@ -205,7 +205,7 @@ class _TrimProblem:
                              f"({', '.join(self.model.current_names)}), got shape {current.shape}")
         return np.concatenate([[speed, depth, turn_rate], current, params])
 
-    def guess(self, speed):
+    def guess(self, speed, turn_rate=0.0):
         z0 = np.zeros(len(self.lbz))
         k = self.free_inputs.index(self.model.input_index("n_prop")) + len(self.free_states)
         # Propeller thrust balances axial drag: c_prop n^2 = -Xuu u^2.
@@ -217,6 +217,10 @@ class _TrimProblem:
         for j, i in enumerate(self.free_inputs):
             if self.model.input_names[i].startswith("n_vctt"):
                 z0[len(self.free_states) + j] = min(n_hold, self.ubz[len(self.free_states) + j])
+            # Same for the HCTTs in a turn: fwd to starboard, aft to port gives N > 0 (turn to starboard).
+            elif self.model.input_names[i] in ("n_hctt_fwd", "n_hctt_aft") and turn_rate:
+                sign = np.sign(turn_rate) * (1 if self.model.input_names[i] == "n_hctt_fwd" else -1)
+                z0[len(self.free_states) + j] = 1000.0 * sign
         return z0
 
     def solve(self, request, z0):
@@ -325,10 +329,10 @@ def trim(model, speed: float, depth: float = 10.0, *, turn_rate: float = 0.0, ac
     problem = _problem(model, actuators, weights)
     p = model.param_values() if params is None else np.asarray(params, float)
     request = problem.request(speed, depth, turn_rate, current, p)
-    z, residual, feasible = problem.solve(request, problem.guess(speed))
+    z, residual, feasible = problem.solve(request, problem.guess(speed, turn_rate))
     op = problem.point(z, request, residual, feasible, speed, depth, turn_rate)
     if not feasible and not allow_infeasible:
-        limits = "; ".join(op.binding) or "no single limit (check the request)"
+        limits = "; ".join(op.binding) or "no limit is active: the allowed actuators have no authority here"
         raise TrimInfeasibleError(
             f"no trim at {speed:g} m/s, depth {depth:g} m with actuators '{actuators}': residual {residual:.3g}; "
             f"binding: {limits}", op)

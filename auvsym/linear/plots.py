@@ -1,0 +1,103 @@
+"""Figures of the speed sweep: eigenvalues, depth authority and Bode plots (matplotlib, Agg backend)."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import control
+import numpy as np
+
+from ..io import atomic_write_bytes
+from .analysis import depth_plants
+
+__all__ = ["plot_eigenvalues", "plot_authority", "plot_depth_bode"]
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path) -> Path:
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format=Path(path).suffix.lstrip(".") or "png", dpi=120, bbox_inches="tight")
+    _pyplot().close(fig)
+    return atomic_write_bytes(path, buffer.getvalue())
+
+
+def plot_eigenvalues(systems, speeds, path) -> Path:
+    """Eigenvalue map coloured by speed (left) and real parts against speed (right); writes ``path``.
+
+    Parameters
+    ----------
+    systems : sequence of control.StateSpace
+        Linear models (``linearize_sweep``).
+    speeds : array_like, shape (n,)
+        Their speeds [m/s].
+    path : str or Path
+        Output file (.png, .pdf, .svg).
+    """
+    plt = _pyplot()
+    fig, (ax_map, ax_re) = plt.subplots(1, 2, figsize=(11, 4.5))
+    speeds = np.asarray(speeds, float)
+    for sys, u in zip(systems, speeds):
+        lam = np.linalg.eigvals(sys.A)
+        sc = ax_map.scatter(lam.real, lam.imag, c=np.full(lam.size, u), vmin=speeds.min(), vmax=speeds.max(),
+                            cmap="viridis", s=10)
+        ax_re.plot(np.full(lam.size, u), lam.real, "k.", ms=3)
+    fig.colorbar(sc, ax=ax_map, label="speed u [m/s]")
+    ax_map.axvline(0, color="grey", lw=0.8)
+    ax_map.set(xlabel="Re [1/s]", ylabel="Im [rad/s]", title="eigenvalues")
+    ax_re.axhline(0, color="grey", lw=0.8)
+    ax_re.set(xlabel="speed u [m/s]", ylabel="Re(eigenvalue) [1/s]", title="real parts (> 0: unstable)")
+    return _save(fig, path)
+
+
+def plot_authority(authorities, path, crossover=None) -> Path:
+    """Stern plane vs VCTT depth authority against speed; writes ``path``.
+
+    Parameters
+    ----------
+    authorities : sequence of DepthAuthority
+    path : str or Path
+    crossover : float, optional
+        Speed to mark [m/s].
+    """
+    plt = _pyplot()
+    u = [a.speed for a in authorities]
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4))
+    panels = [("fins", "vctt", f"depth amplitude at {authorities[0].omega:g} rad/s, full scale [m]"),
+              ("fins_bandwidth", "vctt_bandwidth", "authority bandwidth (1 m amplitude) [rad/s]"),
+              ("fins_heave", "vctt_heave", "full-scale heave acceleration [m/s^2]")]
+    for ax, (fin_key, vctt_key, title) in zip(axes, panels):
+        ax.plot(u, [getattr(a, fin_key) for a in authorities], label="stern plane")
+        ax.plot(u, [getattr(a, vctt_key) for a in authorities], label="VCTT pair")
+        if crossover is not None:
+            ax.axvline(crossover, color="grey", ls="--", lw=0.8)
+        ax.set(xlabel="speed u [m/s]", title=title)
+        ax.legend()
+    return _save(fig, path)
+
+
+def plot_depth_bode(model, ops, path) -> Path:
+    """Bode plots of stern plane [rad] -> depth and VCTT pair force [N] -> depth at each ``op``; writes ``path``."""
+    plt = _pyplot()
+    omega = np.logspace(-3, 1, 300)
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
+    for op in ops:
+        plants = depth_plants(model, op)
+        for col, key in enumerate(("fins", "vctt_force")):
+            mag, phase, _ = control.frequency_response(plants[key], omega)
+            axes[0, col].loglog(omega, np.squeeze(mag), label=f"{op.speed:g} m/s")
+            axes[1, col].semilogx(omega, np.rad2deg(np.unwrap(np.squeeze(phase))))
+    axes[0, 0].set(title="stern plane -> depth [m/rad]")
+    axes[0, 1].set(title="VCTT pair force -> depth [m/N]")
+    for ax in axes[1]:
+        ax.set(xlabel="frequency [rad/s]", ylabel="phase [deg]")
+    axes[0, 0].legend()
+    return _save(fig, path)
