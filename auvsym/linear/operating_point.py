@@ -189,6 +189,9 @@ class _TrimProblem:
         self.closest = ca.nlpsol("trim_closest", "ipopt",
                                  {"x": z, "p": request, "f": ca.sumsqr(residual) + 1e-9 * effort}, options)
         self.residual = ca.Function("residual", [z, request], [residual])
+        self.effort = ca.Function("effort", [z, request], [effort])
+        self.options = options
+        self._batches: dict[int, ca.Function] = {}
         self.scale = scale
         lbz, ubz = np.full(nz, -np.inf), np.full(nz, np.inf)
         theta = self.free_states.index(names.index("theta"))
@@ -223,14 +226,45 @@ class _TrimProblem:
                 z0[len(self.free_states) + j] = 1000.0 * sign
         return z0
 
-    def solve(self, request, z0):
+    def bounds(self, request):
+        """Variable bounds for one request."""
         lbz, ubz = self.lbz.copy(), self.ubz.copy()
         n_currents = len(self.model.current_names)
         if request[0] == 0 and not np.any(request[3:3 + n_currents]):
             # Hovering in still water needs no thrust. The propeller's n|n| has zero slope at n = 0, its
-            # lower bound: left free, the interior point method stalls there (KKT degenerate).
+            # lower bound: left free, the interior point method stalls there (KKT degenerate). Pinned to
+            # [0, 1e-6] RPM (thrust < 1e-16 N) rather than lb = ub, which CasADi would count as an equality
+            # and warn about an overconstrained NLP when the fins alone cannot hover.
             k = len(self.free_states) + self.free_inputs.index(self.model.input_index("n_prop"))
-            lbz[k] = ubz[k] = 0.0
+            lbz[k], ubz[k] = 0.0, 1e-6
+        return lbz, ubz
+
+    def batch(self, requests, guesses):
+        """Solve independent requests as one block-separable NLP (one IPOPT call).
+
+        Returns the solutions, shape (n, nz), or None if IPOPT did not report success (then each
+        request must be solved on its own).
+        """
+        n = len(requests)
+        if n not in self._batches:
+            nz, nr = len(self.lbz), self.residual.size1_in(1)
+            Z, R = ca.SX.sym("Z", nz, n), ca.SX.sym("R", nr, n)
+            f = ca.sum2(self.effort.map(n)(Z, R))
+            g = ca.vec(self.residual.map(n)(Z, R))
+            self._batches[n] = ca.nlpsol("trim_batch", "ipopt", {"x": ca.vec(Z), "p": ca.vec(R), "f": f, "g": g},
+                                         self.options)
+        solver = self._batches[n]
+        bounds = [self.bounds(r) for r in requests]
+        lbz = np.concatenate([b[0] for b in bounds])
+        ubz = np.concatenate([b[1] for b in bounds])
+        x0 = np.clip(np.concatenate(guesses), lbz, ubz)
+        sol = solver(x0=x0, p=np.concatenate(requests), lbx=lbz, ubx=ubz, lbg=0, ubg=0)
+        if not solver.stats()["success"]:
+            return None
+        return np.asarray(sol["x"]).reshape(n, -1)
+
+    def solve(self, request, z0):
+        lbz, ubz = self.bounds(request)
         z0 = np.clip(z0, lbz, ubz)
         sol = self.solver(x0=z0, p=request, lbx=lbz, ubx=ubz, lbg=0, ubg=0)
         z = np.asarray(sol["x"]).ravel()
@@ -340,9 +374,13 @@ def trim(model, speed: float, depth: float = 10.0, *, turn_rate: float = 0.0, ac
 
 
 def trim_sweep(model, speeds, depth: float = 10.0, *, actuators: str = "both",
-               weights: dict[str, float] | None = None, progress: bool = False) -> list[OperatingPoint]:
-    """Trim at each speed, warm-starting each solve from the previous one.
+               weights: dict[str, float] | None = None, progress: bool = False,
+               batch: bool = True) -> list[OperatingPoint]:
+    """Trim at each speed.
 
+    With ``batch`` all speeds are first solved together as one block-separable NLP (one IPOPT call,
+    a few tens of milliseconds for 100 speeds); if that does not succeed (some speed has no trim) or
+    ``batch`` is False, each speed is solved on its own, warm-started from the previous one.
     Infeasible speeds give their closest point with ``feasible`` False (no exception).
 
     Parameters
@@ -355,7 +393,9 @@ def trim_sweep(model, speeds, depth: float = 10.0, *, actuators: str = "both",
     actuators, weights
         As in :func:`trim`.
     progress : bool
-        Show a tqdm progress bar.
+        Show a tqdm progress bar (sequential solves).
+    batch : bool
+        Try the single batched solve first.
 
     Returns
     -------
@@ -366,18 +406,31 @@ def trim_sweep(model, speeds, depth: float = 10.0, *, actuators: str = "both",
     speeds = np.asarray(speeds, dtype=float).ravel()
     if np.any(speeds < 0) or not np.all(np.isfinite(speeds)):
         raise ValueError("trim_sweep speeds must be finite and >= 0 m/s")
+    requests = [problem.request(speed, depth, 0.0, None, p) for speed in speeds]
+    if batch and speeds.size > 1:
+        solutions = problem.batch(requests, [problem.guess(speed) for speed in speeds])
+        if solutions is not None:
+            points = []
+            for speed, request, z in zip(speeds, requests, solutions):
+                residual = float(np.max(np.abs(np.asarray(problem.residual(z, request)))))
+                points.append(problem.point(z, request, residual, residual <= _FEASIBLE_TOL, speed, depth, 0.0))
+            if all(op.feasible for op in points):
+                return points
     iterator = speeds
     if progress:
         from tqdm import tqdm
         iterator = tqdm(speeds, desc="trim", unit="speed")
     out, z0 = [], None
-    for speed in iterator:
-        request = problem.request(speed, depth, 0.0, None, p)
+    n_s = len(problem.free_states)
+    for speed, request in zip(iterator, requests):
         guess = problem.guess(speed)
         if z0 is not None:
-            guess[:len(z0)] = z0
-            k = problem.free_inputs.index(model.input_index("n_prop")) + len(problem.free_states)
-            guess[k] = problem.guess(speed)[k]
+            # Warm start from the previous speed, except the propeller (set by the drag at this speed)
+            # and thrusters left at zero (their n|n| has no slope there).
+            keep = np.ones(len(z0), dtype=bool)
+            keep[n_s + problem.free_inputs.index(model.input_index("n_prop"))] = False
+            keep[n_s:] &= np.abs(z0[n_s:]) > 1e-6
+            guess[keep] = z0[keep]
         z, residual, feasible = problem.solve(request, np.clip(guess, problem.lbz, problem.ubz))
         z0 = z if feasible else None
         out.append(problem.point(z, request, residual, feasible, speed, depth, 0.0))

@@ -93,6 +93,8 @@ def plot_depth_bode(model, ops, path) -> Path:
         plants = depth_plants(model, op)
         for col, key in enumerate(("fins", "vctt_force")):
             mag, phase, _ = control.frequency_response(plants[key], omega)
+            if not np.any(np.squeeze(mag) > 0):
+                continue  # the stern plane has no effect at rest
             axes[0, col].loglog(omega, np.squeeze(mag), label=f"{op.speed:g} m/s")
             axes[1, col].semilogx(omega, np.rad2deg(np.unwrap(np.squeeze(phase))))
     axes[0, 0].set(title="stern plane -> depth [m/rad]")

@@ -1,0 +1,130 @@
+"""Depth PID tuning on the linear models, its nonlinear verification and the trim/linearize/tune CLI."""
+
+import json
+
+import control
+import numpy as np
+import pytest
+
+import auvsym
+from auvsym.cli import main
+from auvsym.errors import AuvsymError
+from auvsym.linear import (PidSpec, TrimInfeasibleError, evaluate_gains, nonlinear_step, seed_gains, step_metrics,
+                           tune_pid)
+from auvsym.linear.tuning import pid_loop
+
+
+@pytest.fixture(scope="module")
+def vctt_design(model6):
+    spec = PidSpec(phase_margin=45.0, gain_margin=6.0, overshoot=0.2, step=1.0, settling_time=200.0)
+    return tune_pid(model6, 0.3, "vctt", spec=spec)
+
+
+def _margins(design):
+    loop, _, _ = pid_loop(design.plant, design.kp, design.ki, design.kd, design.tf)
+    gm, pm, _, _, _, _ = control.stability_margins(loop)
+    closed_poles = control.poles(control.feedback(loop, 1))
+    return (np.inf if not np.isfinite(gm) else 20 * np.log10(gm)), pm, closed_poles
+
+
+def test_tuned_vctt_pid_meets_margins_on_linear_model(vctt_design):
+    gm_db, pm, poles = _margins(vctt_design)
+    assert pm >= 45.0 and gm_db >= 6.0
+    assert np.all(poles.real < 0)
+    assert vctt_design.units == "RPM/m" and vctt_design.kp > 0
+    assert vctt_design.peak_command <= vctt_design.headroom
+
+
+def test_tuned_vctt_pid_meets_bounds_on_nonlinear_model(model6, vctt_design):
+    step = nonlinear_step(model6, vctt_design, step=1.0, duration=400.0)
+    assert step.overshoot <= 0.2
+    assert step.settling_time <= 200.0
+    assert step.z[-1] - step.z[0] == pytest.approx(1.0, abs=0.02)
+    # Within the actuator limits all the way.
+    assert step.saturated == 0.0
+    assert np.max(np.abs(step.command)) <= vctt_design.headroom
+
+
+def test_seed_gains_compared_on_the_same_model(model6, vctt_design):
+    gains = seed_gains(model6, "vctt")
+    assert gains == (800.0, 2.5, 15.1)
+    seed = evaluate_gains(model6, gains, "vctt", op=vctt_design.op)
+    assert seed is not None
+    # Field-tuned gains are stable at 0.3 m/s but below the 45 deg target the tuner enforces.
+    assert seed.phase_margin < 45.0 <= vctt_design.phase_margin
+
+
+def test_combined_controller_at_cruise(model6):
+    design = tune_pid(model6, 1.0, "combined", spec=PidSpec(overshoot=0.25))
+    gm_db, pm, poles = _margins(design)
+    assert pm >= 45.0 and gm_db >= 6.0 and np.all(poles.real < 0)
+    assert design.nonlinear is not None and design.nonlinear.overshoot <= 0.25
+    assert design.units == "1/m"
+
+
+def test_fin_controller_needs_a_fin_trim(model6):
+    with pytest.raises(TrimInfeasibleError, match="stern_max"):
+        tune_pid(model6, 0.3, "fins")
+
+
+def test_unreachable_spec_is_a_clear_error(model6):
+    with pytest.raises(AuvsymError, match="no vctt PID"):
+        tune_pid(model6, 0.3, "vctt", spec=PidSpec(settling_time=1.0, verify=False))
+    with pytest.raises(ValueError, match="phase_margin"):
+        PidSpec(phase_margin=120.0)
+    with pytest.raises(ValueError, match="controller"):
+        tune_pid(model6, 0.3, "rudder")
+
+
+def test_step_metrics_hand_computed():
+    t = np.array([0.0, 1.0, 2.0, 3.0, 4.0])
+    overshoot, settling = step_metrics(t, np.array([0.0, 1.3, 0.9, 1.01, 1.0]), 1.0)
+    assert overshoot == pytest.approx(0.3)
+    assert settling == 3.0
+    assert step_metrics(t, np.array([0.0, 0.5, 0.9, 0.95, 0.97]), 1.0)[1] == np.inf
+
+
+# ---------------------------------------------------------------------------------------- CLI
+
+
+def test_cli_trim(capsys):
+    assert main(["trim", "remus100_cavr", "--speed", "1.0", "--depth", "10", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["speed"] == 1.0 and abs(out["residual"]) < 1e-9 and out["n_vctt_fwd"] > 0
+
+
+def test_cli_trim_infeasible(capsys):
+    assert main(["trim", "remus100_cavr", "--speed", "0.1", "--actuators", "fins"]) == 3
+    assert "delta_s at -13.6 deg (stern_max)" in capsys.readouterr().out
+
+
+def test_cli_linearize_exports(tmp_path, capsys):
+    npz, js = tmp_path / "lin.npz", tmp_path / "lin.json"
+    assert main(["linearize", "remus100_cavr", "--speeds", "0:1:0.5", "--out", str(npz)]) == 0
+    data = np.load(npz)
+    assert data["A"].shape == (3, 10, 10) and data["B"].shape == (3, 10, 7) and data["C"].shape == (3, 4, 10)
+    np.testing.assert_allclose(data["speeds"], [0.0, 0.5, 1.0])
+    assert list(data["outputs"]) == ["depth", "pitch", "heading", "speed"]
+    assert main(["linearize", "remus100_cavr", "--dof", "3", "--speeds", "1", "--out", str(js)]) == 0
+    exported = json.loads(js.read_text())
+    assert np.array(exported["A"]).shape == (1, 6, 6) and exported["states"] == ["u", "w", "q", "x", "z", "theta"]
+
+
+def test_cli_linearize_plots(tmp_path):
+    assert main(["linearize", "remus100_cavr", "--speeds", "0:2:1", "--plot", str(tmp_path)]) == 0
+    for name in ("eigenvalues.png", "authority.png", "bode_depth.png"):
+        assert (tmp_path / name).stat().st_size > 1000
+
+
+def test_cli_bad_input(tmp_path, capsys):
+    assert main(["linearize", "remus100_cavr", "--speeds", "2:0:0.1"]) == 2
+    assert "START:STOP:STEP" in capsys.readouterr().err
+    assert main(["linearize", "remus100_cavr", "--speeds", "1", "--out", str(tmp_path / "a.mat")]) == 2
+    assert ".npz or .json" in capsys.readouterr().err
+    assert not (tmp_path / "a.mat").exists()
+
+
+def test_cli_tune_compares_with_seed(capsys):
+    assert main(["tune", "remus100_cavr", "--controller", "vctt", "--speed", "0.3"]) == 0
+    out = capsys.readouterr().out
+    assert "seed Table 8.2" in out and "phase margin" in out and "800" in out
