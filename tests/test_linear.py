@@ -196,7 +196,7 @@ def test_controllability_per_actuator_set(model6):
 
 def test_crossover_speed_interpolates():
     def auth(u, fins, vctt):
-        return DepthAuthority(u, 0.1, fins, vctt, 0.0, 0.0, fins, vctt)
+        return DepthAuthority(u, 0.1, fins, vctt, 0.0, 0.0, fins, vctt, 0.0, 0.0)
 
     table = [auth(0.0, 0.0, 2.0), auth(1.0, 1.0, 2.0), auth(2.0, 4.0, 2.0)]
     assert crossover_speed(table) == pytest.approx(1.0 + 1.0 / 3.0)

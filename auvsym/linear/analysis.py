@@ -139,6 +139,11 @@ class DepthAuthority:
         Frequency where that amplitude is 1 m [rad/s] (0 if never).
     fins_heave, vctt_heave : float
         Full-scale heave acceleration |w_dot| [m/s^2] straight from B (falls as u^2 for the fins).
+    fins_rate, vctt_rate : float
+        Signed steady-state depth rate per full-scale command [m/s] (inf where the linear model has
+        no steady state, e.g. VCTT heave at rest). A negative ``fins_rate`` means a positive (diving)
+        stern plane makes the vehicle *rise* in steady state: the fin's direct lift beats the dive
+        its pitching moment causes (stern-plane reversal, below the reversal speed).
     """
 
     speed: float
@@ -149,6 +154,8 @@ class DepthAuthority:
     vctt_bandwidth: float
     fins_heave: float
     vctt_heave: float
+    fins_rate: float
+    vctt_rate: float
 
 
 def _full_scale(model):
@@ -167,6 +174,22 @@ def _amplitude_bandwidth(plant, full_scale, grid):
     # Log-log interpolation between the last grid point above 1 m and the next one below.
     t = np.log(mag[k]) / (np.log(mag[k]) - np.log(mag[k + 1]))
     return float(np.exp(np.log(grid[k]) + t * (np.log(grid[k + 1]) - np.log(grid[k]))))
+
+
+def _steady_depth_rate(plant) -> float:
+    """DC gain of command -> depth rate, from the states other than z (z feeds nothing back)."""
+    labels = list(plant.state_labels)
+    iz = labels.index("z")
+    rest = [i for i, n in enumerate(labels) if n not in ("z", "u", "x", "y", "psi", "v", "r")]
+    A = plant.A[np.ix_(rest, rest)]
+    b = plant.B[rest, 0]
+    c = plant.A[iz, rest]
+    if not np.any(b):
+        return 0.0
+    try:
+        return float(-c @ np.linalg.solve(A, b)) if np.linalg.cond(A) < 1e12 else np.inf
+    except np.linalg.LinAlgError:
+        return np.inf
 
 
 def depth_authority(model, op, omega: float = 0.1, sys=None) -> DepthAuthority:
@@ -192,7 +215,9 @@ def depth_authority(model, op, omega: float = 0.1, sys=None) -> DepthAuthority:
         fins_bandwidth=_amplitude_bandwidth(plants["fins"], fin_scale, grid),
         vctt_bandwidth=_amplitude_bandwidth(plants["vctt_force"], force_scale, grid),
         fins_heave=float(abs(plants["fins"].B[w, 0])) * fin_scale,
-        vctt_heave=float(abs(plants["vctt_force"].B[w, 0])) * force_scale)
+        vctt_heave=float(abs(plants["vctt_force"].B[w, 0])) * force_scale,
+        fins_rate=_steady_depth_rate(plants["fins"]) * fin_scale,
+        vctt_rate=_steady_depth_rate(plants["vctt_force"]) * force_scale)
 
 
 def authority_sweep(model, ops, systems=None, omega: float = 0.1) -> list[DepthAuthority]:
@@ -210,8 +235,8 @@ def crossover_speed(authorities: list[DepthAuthority], measure: str = "amplitude
     ----------
     authorities : list of DepthAuthority
         Sorted by speed.
-    measure : {"amplitude", "bandwidth", "heave"}
-        Which authority to compare.
+    measure : {"amplitude", "bandwidth", "heave", "rate"}
+        Which authority to compare ("rate": magnitude of the steady depth rate).
 
     Returns
     -------
@@ -219,11 +244,11 @@ def crossover_speed(authorities: list[DepthAuthority], measure: str = "amplitude
         Speed [m/s]; None if the fins never overtake the VCTTs on the grid.
     """
     fields = {"amplitude": ("fins", "vctt"), "bandwidth": ("fins_bandwidth", "vctt_bandwidth"),
-              "heave": ("fins_heave", "vctt_heave")}
+              "heave": ("fins_heave", "vctt_heave"), "rate": ("fins_rate", "vctt_rate")}
     if measure not in fields:
         raise ValueError(f"measure={measure!r} is not one of {tuple(fields)}")
     fin_key, vctt_key = fields[measure]
-    diff = np.array([getattr(a, fin_key) - getattr(a, vctt_key) for a in authorities])
+    diff = np.array([abs(getattr(a, fin_key)) - abs(getattr(a, vctt_key)) for a in authorities])
     speeds = np.array([a.speed for a in authorities])
     for k in range(1, len(diff)):
         if diff[k - 1] < 0 <= diff[k]:
