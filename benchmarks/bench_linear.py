@@ -47,7 +47,7 @@ def baseline_path(model, speeds):
     weight = np.array([1e-3 if model.input_names[i] == "n_prop" else 1.0 for i in problem.free_inputs])
     out = []
     for speed in speeds:
-        def unpack(z):
+        def unpack(z, speed=speed):
             x = np.zeros(len(names))
             x[model.state_index("u")], x[model.state_index("z")] = speed, 10.0
             x[problem.free_states] = z[:n_s]
@@ -67,7 +67,7 @@ def baseline_path(model, speeds):
         if speed == 0:
             k = n_s + problem.free_inputs.index(model.input_index("n_prop"))
             lb[k] = ub[k] = 0.0
-        sol = minimize(effort, np.clip(z0, lb, ub), method="SLSQP", bounds=list(zip(lb, ub)),
+        sol = minimize(effort, np.clip(z0, lb, ub), method="SLSQP", bounds=list(zip(lb, ub, strict=True)),
                        constraints=[{"type": "eq", "fun": residual}], options={"maxiter": 200, "ftol": 1e-14})
         x0, u0 = unpack(sol.x)
 
@@ -97,8 +97,8 @@ def main():
     print(f"auvsym batched   : trim {t_trim * 1e3:7.1f} ms + linearise {t_lin * 1e3:6.1f} ms = "
           f"{(t_trim + t_lin):.3f} s for {N_SPEEDS} speeds (target <= 0.5 s); "
           f"feasible {sum(op.feasible for op in ops)}/{N_SPEEDS}, max residual {max(op.residual for op in ops):.1e}")
-    print(f"auvsym sequential: trim {s_trim * 1e3:7.1f} ms + linearise {s_lin * 1e3:6.1f} ms = {(s_trim + s_lin):.3f} s "
-          "(one warm-started IPOPT solve per speed)")
+    print(f"auvsym sequential: trim {s_trim * 1e3:7.1f} ms + linearise {s_lin * 1e3:6.1f} ms = "
+          f"{(s_trim + s_lin):.3f} s (one warm-started IPOPT solve per speed)")
     sample = speeds[::BASELINE_EVERY]
     t0 = time.perf_counter()
     base = baseline_path(model, sample)

@@ -5,8 +5,19 @@ import numpy as np
 import pytest
 
 import auvsym
-from auvsym.linear import (DepthAuthority, TrimInfeasibleError, actuator_limits, controllability, crossover_speed,
-                           depth_authority, linear_states, linearize_sweep, trim, trim_sweep, vctt_force_columns)
+from auvsym.linear import (
+    DepthAuthority,
+    TrimInfeasibleError,
+    actuator_limits,
+    controllability,
+    crossover_speed,
+    depth_authority,
+    linear_states,
+    linearize_sweep,
+    trim,
+    trim_sweep,
+    vctt_force_columns,
+)
 from auvsym.linear._rollout import closed_loop_rollout
 
 
@@ -130,7 +141,7 @@ def test_jacobians_match_python_control_linearize(model6, speed):
 
 def test_linearize_sweep_equals_single_linearize(model6):
     ops = trim_sweep(model6, [0.5, 1.0])
-    for op, sys in zip(ops, linearize_sweep(model6, ops, compiled=False)):
+    for op, sys in zip(ops, linearize_sweep(model6, ops, compiled=False), strict=True):
         single = auvsym.linearize(model6, op)
         np.testing.assert_allclose(sys.A, single.A, rtol=1e-12, atol=1e-14)
         np.testing.assert_allclose(sys.B, single.B, rtol=1e-12, atol=1e-14)
@@ -161,9 +172,9 @@ def test_stern_plane_authority_scales_with_speed_squared(model6):
     col = systems[0].input_labels.index("delta_s")
     b = np.array([s.B[rows, col] for s in systems])
     np.testing.assert_allclose(b / b[0], np.outer((speeds / speeds[0]) ** 2, [1, 1]), rtol=1e-9)
-    heave = np.array([depth_authority(model6, op, sys=s).fins_heave for op, s in zip(ops, systems)])
+    heave = np.array([depth_authority(model6, op, sys=s).fins_heave for op, s in zip(ops, systems, strict=True)])
     np.testing.assert_allclose(heave / heave[0], (speeds / speeds[0]) ** 2, rtol=1e-9)
-    vctt = [depth_authority(model6, op, sys=s).vctt_heave for op, s in zip(ops, systems)]
+    vctt = [depth_authority(model6, op, sys=s).vctt_heave for op, s in zip(ops, systems, strict=True)]
     np.testing.assert_allclose(vctt, vctt[0], rtol=1e-9)  # the seed neglects CTT speed loss
 
 

@@ -6,11 +6,17 @@ import control
 import numpy as np
 import pytest
 
-import auvsym
 from auvsym.cli import main
 from auvsym.errors import AuvsymError
-from auvsym.linear import (PidSpec, TrimInfeasibleError, evaluate_gains, nonlinear_step, seed_gains, step_metrics,
-                           tune_pid)
+from auvsym.linear import (
+    PidSpec,
+    TrimInfeasibleError,
+    evaluate_gains,
+    nonlinear_step,
+    seed_gains,
+    step_metrics,
+    tune_pid,
+)
 from auvsym.linear.tuning import pid_loop
 
 
@@ -128,3 +134,10 @@ def test_cli_tune_compares_with_seed(capsys):
     assert main(["tune", "remus100_cavr", "--controller", "vctt", "--speed", "0.3"]) == 0
     out = capsys.readouterr().out
     assert "seed Table 8.2" in out and "phase margin" in out and "800" in out
+
+
+def test_cli_tune_gain_schedule(capsys):
+    assert main(["tune", "remus100_cavr", "--controller", "vctt", "--speeds", "0.5:1:0.5"]) == 0
+    rows = [line for line in capsys.readouterr().out.splitlines() if line.strip()[:1].isdigit()]
+    assert [float(r.split()[0]) for r in rows] == [0.5, 1.0]
+    assert all(float(r.split()[1]) > 0 for r in rows)  # Kp

@@ -8,10 +8,25 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import AuvsymError
 from ..io import atomic_write_bytes, atomic_write_text
-from ..linear import (ACTUATOR_SETS, CONTROLLERS, PidSpec, TrimInfeasibleError, authority_sweep, controllability,
-                      crossover_speed, evaluate_gains, linearize_sweep, modes, nonlinear_step, seed_gains, trim,
-                      trim_sweep, tune_pid)
+from ..linear import (
+    ACTUATOR_SETS,
+    CONTROLLERS,
+    PidSpec,
+    TrimInfeasibleError,
+    authority_sweep,
+    controllability,
+    crossover_speed,
+    evaluate_gains,
+    linearize_sweep,
+    modes,
+    nonlinear_step,
+    seed_gains,
+    trim,
+    trim_sweep,
+    tune_pid,
+)
 from ..model import build_model
 from ..vehicle import load_vehicle
 
@@ -35,7 +50,9 @@ def register(sub) -> None:
     p = sub.add_parser("tune", help="design a depth PID on the linear model and check it on the nonlinear one")
     _common(p, actuators=False)
     p.add_argument("--controller", choices=tuple(CONTROLLERS), default="vctt")
-    p.add_argument("--speed", type=float, required=True, help="design speed [m/s]")
+    speed = p.add_mutually_exclusive_group(required=True)
+    speed.add_argument("--speed", type=float, help="design speed [m/s]")
+    speed.add_argument("--speeds", help="gain schedule over START:STOP:STEP [m/s] (STOP included)")
     p.add_argument("--pm", type=float, default=45.0, help="minimum phase margin [deg]")
     p.add_argument("--gm", type=float, default=6.0, help="minimum gain margin [dB]")
     p.add_argument("--overshoot", type=float, default=20.0, help="maximum overshoot [%%]")
@@ -101,10 +118,11 @@ def _run_linearize(args) -> int:
     has_vctt = "n_vctt_fwd" in model.input_names and model.vehicle["k_down"] > 0
     authorities = authority_sweep(model, feasible, systems, args.omega) if has_vctt else []
     print(f"{'u [m/s]':>8s} {'max Re':>9s} {'unstable':>8s} {'fins dz':>9s} {'vctt dz':>9s} {'fins ctrb':>9s}")
-    for k, (op, sys) in enumerate(zip(feasible, systems)):
+    for k, (op, sys) in enumerate(zip(feasible, systems, strict=True)):
         m = modes(sys)
         fins = controllability(sys, ["delta_s"])
-        row = f"{op.speed:8.3f} {max(x['eigenvalue'].real for x in m):9.4f} {sum(x['eigenvalue'].real > 1e-9 for x in m):8d}"
+        real = [x["eigenvalue"].real for x in m]
+        row = f"{op.speed:8.3f} {max(real):9.4f} {sum(r > 1e-9 for r in real):8d}"
         if authorities:
             row += f" {authorities[k].fins:9.4f} {authorities[k].vctt:9.4f}"
         print(row + f" {'yes' if fins['full'] else 'no':>9s}")
@@ -156,6 +174,8 @@ def _run_tune(args) -> int:
     model = _model(args)
     spec = PidSpec(phase_margin=args.pm, gain_margin=args.gm, overshoot=args.overshoot / 100.0, step=args.step,
                    settling_time=args.settling)
+    if args.speeds is not None:
+        return _run_schedule(model, args, spec)
     design = tune_pid(model, args.speed, args.controller, depth=args.depth, spec=spec)
     columns = [("tuned", design, design.nonlinear)]
     if args.controller != "combined":
@@ -179,3 +199,23 @@ def _run_tune(args) -> int:
         cells = [fmt(d, s) if d is not None and s is not None else "unstable" for _, d, s in columns]
         print(f"{name:>24s}" + "".join(f"{c:>22s}" for c in cells))
     return 0
+
+
+def _run_schedule(model, args, spec) -> int:
+    from tqdm import tqdm
+
+    print(f"{args.controller} depth PID gain schedule, depth {args.depth:g} m (e = z_ref - z)")
+    print(f"{'u [m/s]':>8s} {'Kp':>11s} {'Ki':>11s} {'Kd':>11s} {'Tf [s]':>7s} {'wc':>7s} {'PM':>6s} "
+          f"{'GM [dB]':>8s} {'NL os %':>8s} {'NL ts [s]':>9s}")
+    failures = 0
+    for speed in tqdm(parse_speeds(args.speeds), desc="tune", unit="speed", leave=False):
+        try:
+            d = tune_pid(model, float(speed), args.controller, depth=args.depth, spec=spec)
+        except (TrimInfeasibleError, ValueError, AuvsymError) as exc:
+            failures += 1
+            print(f"{speed:8.3f}  no design: {exc}")
+            continue
+        s = d.nonlinear
+        print(f"{speed:8.3f} {d.kp:11.5g} {d.ki:11.5g} {d.kd:11.5g} {d.tf:7.3g} {d.crossover:7.4f} "
+              f"{d.phase_margin:6.1f} {d.gain_margin:8.1f} {100 * s.overshoot:8.1f} {s.settling_time:9.1f}")
+    return 0 if failures == 0 else 3

@@ -6,13 +6,32 @@ over speed, and ``tune_pid`` designs depth PIDs on the linear models and checks 
 nonlinear one.
 """
 
-from .analysis import (VERTICAL_STATES, DepthAuthority, authority_sweep, controllability, crossover_speed,
-                       depth_authority, depth_plants, modes, vctt_force_columns)
-from .operating_point import (ACTUATOR_SETS, OperatingPoint, TrimInfeasibleError, actuator_limits, trim,
-                              trim_sweep)
+from .analysis import (
+                       VERTICAL_STATES,
+                       DepthAuthority,
+                       authority_sweep,
+                       controllability,
+                       crossover_speed,
+                       depth_authority,
+                       depth_plants,
+                       modes,
+                       vctt_force_columns,
+)
+from .operating_point import ACTUATOR_SETS, OperatingPoint, TrimInfeasibleError, actuator_limits, trim, trim_sweep
 from .state_space import OUTPUTS, jacobian_function, linear_states, linearize, linearize_sweep
-from .tuning import (CONTROLLERS, NonlinearStep, PidDesign, PidSpec, depth_plant, evaluate_gains, nonlinear_step,
-                     seed_gains, step_metrics, tune_pid, tune_schedule)
+from .tuning import (
+                       CONTROLLERS,
+                       NonlinearStep,
+                       PidDesign,
+                       PidSpec,
+                       depth_plant,
+                       evaluate_gains,
+                       nonlinear_step,
+                       seed_gains,
+                       step_metrics,
+                       tune_pid,
+                       tune_schedule,
+)
 
 __all__ = ["ACTUATOR_SETS", "CONTROLLERS", "OUTPUTS", "VERTICAL_STATES", "DepthAuthority", "NonlinearStep",
            "OperatingPoint", "PidDesign", "PidSpec", "TrimInfeasibleError", "actuator_limits", "authority_sweep",

@@ -223,7 +223,7 @@ def depth_authority(model, op, omega: float = 0.1, sys=None) -> DepthAuthority:
 def authority_sweep(model, ops, systems=None, omega: float = 0.1) -> list[DepthAuthority]:
     """:func:`depth_authority` at each operating point (``systems`` from :func:`linearize_sweep`, optional)."""
     systems = systems or [None] * len(ops)
-    return [depth_authority(model, op, omega, sys) for op, sys in zip(ops, systems)]
+    return [depth_authority(model, op, omega, sys) for op, sys in zip(ops, systems, strict=True)]
 
 
 def crossover_speed(authorities: list[DepthAuthority], measure: str = "amplitude") -> float | None:

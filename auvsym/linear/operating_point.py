@@ -49,7 +49,7 @@ class TrimInfeasibleError(AuvsymError, ValueError):
         Limits the closest point sits on, e.g. ``("delta_s at +13.6 deg (stern_max)",)``.
     """
 
-    def __init__(self, message: str, closest: "OperatingPoint"):
+    def __init__(self, message: str, closest: OperatingPoint):
         super().__init__(message)
         self.closest = closest
         self.binding = closest.binding
@@ -100,11 +100,14 @@ class OperatingPoint:
 
     def summary(self) -> dict[str, float]:
         """The trim in user units: speed [m/s], depth [m], pitch [deg], fins [deg], RPM, residual."""
-        out = {"speed": self.speed, "depth": self.depth, "pitch_deg": np.rad2deg(self.state("theta")),
+        out = {"speed": self.speed, "depth": self.depth, "pitch_deg": float(np.rad2deg(self.state("theta"))),
                "w": self.state("w")}
         for name in self.model.actuator_names:
             value = self.input(name)
-            out[f"{name}_deg" if name.startswith("delta") else name] = np.rad2deg(value) if name.startswith("delta") else value
+            if name.startswith("delta"):
+                out[f"{name}_deg"] = float(np.rad2deg(value))
+            else:
+                out[name] = value
         out["residual"] = self.residual
         return out
 
@@ -411,7 +414,7 @@ def trim_sweep(model, speeds, depth: float = 10.0, *, actuators: str = "both",
         solutions = problem.batch(requests, [problem.guess(speed) for speed in speeds])
         if solutions is not None:
             points = []
-            for speed, request, z in zip(speeds, requests, solutions):
+            for speed, request, z in zip(speeds, requests, solutions, strict=True):
                 residual = float(np.max(np.abs(np.asarray(problem.residual(z, request)))))
                 points.append(problem.point(z, request, residual, residual <= _FEASIBLE_TOL, speed, depth, 0.0))
             if all(op.feasible for op in points):
@@ -422,7 +425,7 @@ def trim_sweep(model, speeds, depth: float = 10.0, *, actuators: str = "both",
         iterator = tqdm(speeds, desc="trim", unit="speed")
     out, z0 = [], None
     n_s = len(problem.free_states)
-    for speed, request in zip(iterator, requests):
+    for speed, request in zip(iterator, requests, strict=True):
         guess = problem.guess(speed)
         if z0 is not None:
             # Warm start from the previous speed, except the propeller (set by the drag at this speed)

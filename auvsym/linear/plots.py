@@ -43,9 +43,9 @@ def plot_eigenvalues(systems, speeds, path) -> Path:
         Output file (.png, .pdf, .svg).
     """
     plt = _pyplot()
-    fig, (ax_map, ax_re) = plt.subplots(1, 2, figsize=(11, 4.5))
+    fig, (ax_map, ax_re) = plt.subplots(1, 2, figsize=(12, 4.5), layout="constrained")
     speeds = np.asarray(speeds, float)
-    for sys, u in zip(systems, speeds):
+    for sys, u in zip(systems, speeds, strict=True):
         lam = np.linalg.eigvals(sys.A)
         sc = ax_map.scatter(lam.real, lam.imag, c=np.full(lam.size, u), vmin=speeds.min(), vmax=speeds.max(),
                             cmap="viridis", s=10)
@@ -70,11 +70,11 @@ def plot_authority(authorities, path, crossover=None) -> Path:
     """
     plt = _pyplot()
     u = [a.speed for a in authorities]
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4))
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4), layout="constrained")
     panels = [("fins", "vctt", f"depth amplitude at {authorities[0].omega:g} rad/s, full scale [m]"),
               ("fins_bandwidth", "vctt_bandwidth", "authority bandwidth (1 m amplitude) [rad/s]"),
               ("fins_heave", "vctt_heave", "full-scale heave acceleration [m/s^2]")]
-    for ax, (fin_key, vctt_key, title) in zip(axes, panels):
+    for ax, (fin_key, vctt_key, title) in zip(axes, panels, strict=True):
         ax.plot(u, [getattr(a, fin_key) for a in authorities], label="stern plane")
         ax.plot(u, [getattr(a, vctt_key) for a in authorities], label="VCTT pair")
         if crossover is not None:
@@ -88,18 +88,21 @@ def plot_depth_bode(model, ops, path) -> Path:
     """Bode plots of stern plane [rad] -> depth and VCTT pair force [N] -> depth at each ``op``; writes ``path``."""
     plt = _pyplot()
     omega = np.logspace(-3, 1, 300)
-    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
-    for op in ops:
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True, layout="constrained")
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, op in enumerate(ops):
         plants = depth_plants(model, op)
+        style = {"color": colors[k % len(colors)], "label": f"{op.speed:g} m/s"}
         for col, key in enumerate(("fins", "vctt_force")):
             mag, phase, _ = control.frequency_response(plants[key], omega)
             if not np.any(np.squeeze(mag) > 0):
                 continue  # the stern plane has no effect at rest
-            axes[0, col].loglog(omega, np.squeeze(mag), label=f"{op.speed:g} m/s")
-            axes[1, col].semilogx(omega, np.rad2deg(np.unwrap(np.squeeze(phase))))
+            axes[0, col].loglog(omega, np.squeeze(mag), **style)
+            axes[1, col].semilogx(omega, np.rad2deg(np.unwrap(np.squeeze(phase))), **style)
     axes[0, 0].set(title="stern plane -> depth [m/rad]")
     axes[0, 1].set(title="VCTT pair force -> depth [m/N]")
     for ax in axes[1]:
         ax.set(xlabel="frequency [rad/s]", ylabel="phase [deg]")
     axes[0, 0].legend()
+    axes[0, 1].legend()
     return _save(fig, path)

@@ -30,8 +30,8 @@ import numpy as np
 
 from ..errors import AuvsymError
 from ._rollout import closed_loop_rollout
-from .state_space import linearize
 from .operating_point import actuator_limits, trim
+from .state_space import linearize
 
 __all__ = ["CONTROLLERS", "PidSpec", "PidDesign", "NonlinearStep", "depth_plant", "pid_loop", "tune_pid",
            "tune_schedule", "evaluate_gains", "nonlinear_step", "seed_gains", "step_metrics"]
@@ -137,7 +137,7 @@ class PidDesign:
     op: object = field(repr=False)
     plant: control.StateSpace = field(repr=False)
     spec: PidSpec = field(repr=False)
-    nonlinear: "NonlinearStep | None" = field(default=None, repr=False)
+    nonlinear: NonlinearStep | None = field(default=None, repr=False)
 
     @property
     def speed(self) -> float:
