@@ -91,6 +91,10 @@ def test_trim_rejects_bad_requests(model6, model3):
         trim(model6, 1.0, actuators="sails")
     with pytest.raises(ValueError, match="6DOF"):
         trim(model3, 1.0, turn_rate=0.1)
+    with pytest.raises(ValueError, match="unknown actuators"):
+        trim(model6, 1.0, weights={"n_vtt": 2.0})
+    with pytest.raises(ValueError, match="current"):
+        trim(model6, 1.0, current=[0.1, 0.0])
 
 
 def test_trim_sweep_marks_infeasible_speeds(model6):
@@ -137,6 +141,24 @@ def test_jacobians_match_python_control_linearize(model6, speed):
         scale = np.abs(exact).max(axis=0)
         assert np.all(np.abs(exact - approx) <= 1e-4 * scale + 1e-10)
     assert np.abs(sys.B).max() > 0 and np.abs(sys.A).max() > 0
+
+
+def test_batched_sweep_equals_sequential_solves(model6):
+    speeds = [0.0, 0.7, 1.9]
+    batched = trim_sweep(model6, speeds, batch=True)
+    sequential = trim_sweep(model6, speeds, batch=False)
+    for a, b in zip(batched, sequential, strict=True):
+        assert a.feasible and b.feasible
+        np.testing.assert_allclose(a.u, b.u, rtol=1e-7, atol=1e-6)
+        np.testing.assert_allclose(a.x, b.x, rtol=1e-7, atol=1e-9)
+
+
+def test_compiled_jacobians_equal_virtual_machine(model3):
+    op = trim(model3, 1.2)
+    vm = auvsym.linearize(model3, op)
+    compiled = auvsym.linearize(model3, op, compiled=True)
+    np.testing.assert_allclose(compiled.A, vm.A, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(compiled.B, vm.B, rtol=1e-12, atol=1e-15)
 
 
 def test_linearize_sweep_equals_single_linearize(model6):

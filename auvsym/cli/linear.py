@@ -117,7 +117,10 @@ def _run_linearize(args) -> int:
     systems = linearize_sweep(model, feasible)
     has_vctt = "n_vctt_fwd" in model.input_names and model.vehicle["k_down"] > 0
     authorities = authority_sweep(model, feasible, systems, args.omega) if has_vctt else []
-    print(f"{'u [m/s]':>8s} {'max Re':>9s} {'unstable':>8s} {'fins dz':>9s} {'vctt dz':>9s} {'fins ctrb':>9s}")
+    header = f"{'u [m/s]':>8s} {'max Re':>9s} {'unstable':>8s}"
+    if authorities:
+        header += f" {'fins dz':>9s} {'vctt dz':>9s}"
+    print(header + f" {'fins ctrb':>9s}")
     for k, (op, sys) in enumerate(zip(feasible, systems, strict=True)):
         m = modes(sys)
         fins = controllability(sys, ["delta_s"])

@@ -132,17 +132,26 @@ class _TrimProblem:
     def __init__(self, model, actuators: str, weights: dict[str, float] | None):
         if actuators not in ACTUATOR_SETS:
             raise ValueError(f"actuators={actuators!r} is not one of {tuple(ACTUATOR_SETS)}")
+        unknown = sorted(set(weights or {}) - set(model.actuator_names))
+        if unknown:
+            raise ValueError(f"trim weights for unknown actuators {unknown}; "
+                             f"actuators: {', '.join(model.actuator_names)}")
+        bad = {k: w for k, w in (weights or {}).items() if not (np.isfinite(w) and w >= 0)}
+        if bad:
+            raise ValueError(f"trim weights must be finite and >= 0, got {bad}")
         self.model = model
         self.actuators = actuators
         names = model.state_names
         fixed = {"u", "x", "y", "z", "psi", *model.inert_states}
         self.free_states = [i for i, n in enumerate(names) if n not in fixed]
         allowed = ("n_prop",) + ACTUATOR_SETS[actuators]
-        self.free_inputs = [model.input_index(n) for n in model.actuator_names if n in allowed]
+        limits = actuator_limits(model)
+        # Actuators with a (0, 0) range (e.g. the CTTs of a vehicle without them) stay at zero.
+        self.free_inputs = [model.input_index(n) for n in model.actuator_names
+                            if n in allowed and (n == "n_prop" or max(abs(v) for v in limits[n]) > 0)]
         # Held derivatives: everything but the horizontal position and the inert roll states.
         self.rows = [i for i, n in enumerate(names) if n not in {"x", "y", *model.inert_states}]
         self.psi_row = names.index("psi") if "psi" in names else None
-        limits = actuator_limits(model)
         self.limits = limits
         ode = casadi_functions(model)["ode"]
 
@@ -333,7 +342,7 @@ def trim(model, speed: float, depth: float = 10.0, *, turn_rate: float = 0.0, ac
     model : Model
         From :func:`auvsym.build_model` (3DOF or 6DOF, inputs "actuators" or "both").
     speed : float
-        Surge speed through the water u [m/s], >= 0.
+        Surge speed u [m/s], >= 0 (body frame; equal to the speed through the water without current).
     depth : float
         Depth z [m, NED, positive down].
     turn_rate : float
@@ -359,8 +368,10 @@ def trim(model, speed: float, depth: float = 10.0, *, turn_rate: float = 0.0, ac
     TrimInfeasibleError
         No trim within the limits; the message names the binding limits.
     """
-    if speed < 0 or not np.isfinite(speed):
+    if not (np.isfinite(speed) and speed >= 0):
         raise ValueError(f"trim speed must be a finite value >= 0 m/s, got {speed}")
+    if not np.isfinite(depth):
+        raise ValueError(f"trim depth must be finite (m, positive down), got {depth}")
     if turn_rate and model.dof != 6:
         raise ValueError("trim turn_rate needs the 6DOF model")
     problem = _problem(model, actuators, weights)

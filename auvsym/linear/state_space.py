@@ -73,7 +73,7 @@ def linearize(model, op, *, inputs=None, params=None, compiled: bool = False) ->
     return _state_space(model, A, B, inputs, _system_name(model, op))
 
 
-def linearize_sweep(model, ops, *, inputs=None, compiled: bool = True) -> list[control.StateSpace]:
+def linearize_sweep(model, ops, *, inputs=None, compiled: bool = False) -> list[control.StateSpace]:
     """Linear models at many trim points, with all Jacobians evaluated in one mapped CasADi call.
 
     Parameters

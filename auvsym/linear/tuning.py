@@ -341,6 +341,9 @@ def tune_pid(model, speed: float | None = None, controller: str = "vctt", *, dep
     plant = depth_plant(model, op, controller)
     sign = _plant_sign(plant)
     headroom = min(_headroom(model, op, controller, +1), _headroom(model, op, controller, -1))
+    if not headroom > 0 or not np.any(plant.B):
+        raise AuvsymError(f"the {controller} controller has no authority on {model.vehicle.name} at {op.speed:g} m/s "
+                          f"(actuator range or effect is zero)")
     # Fastest first: the first crossover (from the top) with a design meeting every target wins.
     omegas = np.logspace(0.5, -2.5, 31) if spec.crossover is None else [spec.crossover]
     for omega in omegas:
