@@ -236,3 +236,13 @@ def test_crossover_speed_interpolates():
     assert crossover_speed(table[:2]) is None
     with pytest.raises(ValueError, match="measure"):
         crossover_speed(table, "power")
+
+
+def test_roll_free_trim_balances_the_propeller_torque(cavr):
+    model = auvsym.build_model(cavr, roll="free")
+    op = trim(model, 1.0, 10.0)
+    assert np.max(np.abs(_held_rates(model, op))) < 1e-9
+    # The propeller torque Q n|n| is held by a small steady heel (righting moment z_g W sin(phi)).
+    assert op.state("phi") != 0.0 and abs(op.state("phi")) < np.deg2rad(10.0)
+    sys = auvsym.linearize(model, op)
+    assert "p" in sys.state_labels and "phi" in sys.state_labels

@@ -11,10 +11,11 @@ Controllers (error ``e = z_ref - z`` [m], NED; the PID adds to the trim setting)
 The PID is ``C(s) = Kp + Ki / s + Kd s / (Tf s + 1)`` with derivative on the measurement (no kick on a
 reference step). Design by loop shaping at a crossover frequency ``wc``: the integral and derivative
 times keep ``Ti = k Td`` (k = 4, 10 or 25) and ``Tf = Td / 10``; ``Td`` gives the phase needed for the phase margin
-and ``Kp`` puts the crossover at ``wc``. A scan over ``wc`` keeps the designs that are closed-loop
-stable, meet the phase margin, gain margin (python-control ``stability_margins``) and overshoot bound
-on the linear model, and whose peak command for the reference step stays within the actuator headroom
-at trim; the fastest is returned (or the one nearest a requested crossover).
+(plus a 5, 15 or 25 deg cushion) and ``Kp`` puts the crossover at ``wc``. A scan over ``wc``, fastest
+first, returns the first design that is closed-loop stable, meets the phase margin, gain margin
+(python-control ``stability_margins``), overshoot and settling bounds on the linear model, keeps its
+peak command for the reference step within the actuator headroom at trim, and (``PidSpec.verify``)
+meets the overshoot and settling bounds on the nonlinear model too. A requested crossover is used as is.
 
 The plant is the vertical-plane part of the linear model (w, q, z, theta): at a straight and level
 trim nothing couples it to the horizontal states, and the propeller holds u (its weak coupling is left
