@@ -68,6 +68,16 @@ def test_combined_controller_at_cruise(model6):
     assert design.units == "1/m"
 
 
+def test_fin_controller_at_speed_meets_its_margins(model6):
+    design = tune_pid(model6, 2.0, "fins", spec=PidSpec(overshoot=0.3))
+    gm_db, pm, poles = _margins(design)
+    assert pm >= 45.0 and gm_db >= 6.0 and np.all(poles.real < 0)
+    assert design.units == "rad/m"
+    step = nonlinear_step(model6, design)
+    assert step.overshoot <= 0.3 and np.isfinite(step.settling_time)
+    assert np.max(np.abs(step.command)) <= design.headroom + 1e-12
+
+
 def test_fin_controller_needs_a_fin_trim(model6):
     with pytest.raises(TrimInfeasibleError, match="stern_max"):
         tune_pid(model6, 0.3, "fins")
@@ -75,7 +85,7 @@ def test_fin_controller_needs_a_fin_trim(model6):
 
 def test_unreachable_spec_is_a_clear_error(model6):
     with pytest.raises(AuvsymError, match="no vctt PID"):
-        tune_pid(model6, 0.3, "vctt", spec=PidSpec(settling_time=1.0, verify=False))
+        tune_pid(model6, 0.3, "vctt", spec=PidSpec(crossover=0.3, settling_time=1.0, verify=False))
     with pytest.raises(ValueError, match="phase_margin"):
         PidSpec(phase_margin=120.0)
     with pytest.raises(ValueError, match="controller"):
@@ -117,7 +127,8 @@ def test_cli_linearize_exports(tmp_path, capsys):
 
 
 def test_cli_linearize_plots(tmp_path):
-    assert main(["linearize", "remus100_cavr", "--speeds", "0:2:1", "--plot", str(tmp_path)]) == 0
+    assert main(["linearize", "remus100_cavr", "--speeds", "0:2:1", "--plot", str(tmp_path),
+                 "--bode-speeds", "1,2"]) == 0
     for name in ("eigenvalues.png", "authority.png", "bode_depth.png"):
         assert (tmp_path / name).stat().st_size > 1000
 

@@ -44,6 +44,8 @@ def register(sub) -> None:
     p.add_argument("--speeds", default="0:2:0.1", help="START:STOP:STEP [m/s], STOP included (default 0:2:0.1)")
     p.add_argument("--omega", type=float, default=0.1, help="frequency of the depth-authority amplitude [rad/s]")
     p.add_argument("--plot", type=Path, metavar="DIR", help="write eigenvalue, authority and Bode plots here")
+    p.add_argument("--bode-speeds", metavar="U1,U2,...",
+                   help="speeds [m/s] of the Bode plots (default: first, quarter, middle and last grid speed)")
     p.add_argument("--out", type=Path, metavar="FILE", help="write A, B, C, D per speed (.npz or .json)")
     p.set_defaults(run=_run_linearize)
 
@@ -146,11 +148,23 @@ def _run_linearize(args) -> int:
         written = [plot_eigenvalues(systems, [op.speed for op in feasible], args.plot / "eigenvalues.png")]
         if authorities:
             written.append(plot_authority(authorities, args.plot / "authority.png", crossover))
-            chosen = [feasible[k] for k in sorted({0, len(feasible) // 4, len(feasible) // 2, len(feasible) - 1})]
+            chosen = _bode_points(args.bode_speeds, feasible)
             written.append(plot_depth_bode(model, chosen, args.plot / "bode_depth.png"))
         for path in written:
             print(f"wrote {path}")
     return 0
+
+
+def _bode_points(text, ops):
+    """Operating points nearest the requested Bode speeds (or a default spread over the grid)."""
+    if not text:
+        return [ops[k] for k in sorted({0, len(ops) // 4, len(ops) // 2, len(ops) - 1})]
+    try:
+        wanted = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise ValueError(f"--bode-speeds {text!r}: expected comma-separated speeds in m/s, e.g. 0.3,1,2") from None
+    speeds = np.array([op.speed for op in ops])
+    return [ops[int(np.argmin(np.abs(speeds - u)))] for u in wanted]
 
 
 def _export(path: Path, ops, systems) -> None:
