@@ -55,7 +55,7 @@ class TrimInfeasibleError(AuvsymError, ValueError):
         self.binding = closest.binding
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class OperatingPoint:
     """A trim point of one model.
 

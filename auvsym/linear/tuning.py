@@ -48,7 +48,7 @@ _PM_CUSHIONS = (5.0, 15.0, 25.0)
 _TD_OVER_TF = 10.0
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PidSpec:
     """Design targets.
 
@@ -91,7 +91,7 @@ class PidSpec:
                 raise ValueError(f"PidSpec {name}={value} must be > 0")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class PidDesign:
     """A PID depth controller and how it performs on the linear model.
 
@@ -150,7 +150,7 @@ class PidDesign:
         return self.kp, self.ki, self.kd
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class NonlinearStep:
     """A closed-loop depth step on the nonlinear model.
 
