@@ -48,7 +48,7 @@ _PM_CUSHIONS = (5.0, 15.0, 25.0)
 _TD_OVER_TF = 10.0
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True)
 class PidSpec:
     """Design targets.
 
