@@ -12,12 +12,12 @@ import sys
 
 from .. import __version__
 from ..errors import AuvsymError
-from . import bench, docs, equations, generate, reynolds, sensitivity, vehicle
+from . import bench, docs, equations, generate, linear, reynolds, sensitivity, vehicle
 
 __all__ = ["COMMANDS", "build_parser", "main"]
 
 #: Command modules, in --help order. A new command adds its module here.
-COMMANDS = [vehicle, equations, generate, bench, docs, reynolds, sensitivity]
+COMMANDS = [vehicle, equations, generate, bench, linear, docs, reynolds, sensitivity]
 
 EXIT_USAGE = 2
 EXIT_INTERNAL = 3
