@@ -1,0 +1,168 @@
+"""Chapter-8 autopilots: depth (dive fins, VCTTs, combined), heading (rudder, HCTTs), speed.
+
+Laws (all sampled at their own rate, output held between samples, every integrator with
+conditional-integration anti-windup: it stops while the output is saturated and the error pushes
+further into saturation):
+
+* Dive-fin depth PID (seed Fig. 8.1, eq. 8.1, gains Table 8.1 *lost*: the vehicle's ``dive_Kp/Ki/Kd``
+  are placeholders): ``delta_s = K_P e + K_I int e + K_D de/dt`` with ``e = z_d - z`` (NED), positive
+  delta_s dives; derivative taken on the measurement (de/dt = -z_dot, no kick on command steps).
+* Prestero's cascaded alternative (Prestero 2001 sec. 9.4): ``theta_d = gamma e`` (clipped to
+  +-``pitch_max``), ``delta_s = -K_p [(theta_d - theta) + tau_d (theta_d_dot - q)]``.
+* VCTT depth PID (seed Fig. 8.2, Table 8.2: 800 RPM/m, 2.5 RPM/(m s), 15.1 RPM s/m), same error; both
+  VCTTs get the same command (their pitch moments cancel, seed eq. 2.16). Bang-bang form: full RPM in
+  the direction of the PID output (the seed's field behaviour, Fig. 7.2).
+* Combined depth controller (seed Fig. 8.3): fins always; VCTT output weighted by
+  ``w = clip((u_off - u)/(u_off - u_full), 0, 1)`` so the VCTTs take over as speed drops (the fins lose
+  authority as u^2). The hand-over speeds are engineering choices (the figure's values are lost).
+* Heading PID on the wrapped error ``e = wrap(psi_d - psi)``: rudder ``delta_r = -PID`` (positive
+  rudder gives N < 0), differential HCTTs ``n_fwd = -n_aft = PID`` (positive n_fwd gives N > 0),
+  weighted by speed like the VCTTs in the combined form.
+* Speed autopilot: ``n = n_ff(u_d) + K_P e_u + K_I int e_u`` with the force-balance feed-forward
+  ``n_ff = u_d sqrt(-X_u|u| / c_prop)`` (seed eq. 2.7 against surge drag).
+
+Heading, HCTT and speed gains are not in the seed; the defaults below are engineering estimates,
+documented as such, and every gain can be overridden.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, fields, replace
+
+import casadi as ca
+import numpy as np
+
+__all__ = ["AutopilotConfig", "DEPTH_CONTROLS", "HEADING_CONTROLS", "pid", "speed_weight", "wrap_angle"]
+
+_TABLE_GAINS = ("dive_Kp", "dive_Ki", "dive_Kd", "vctt_Kp", "vctt_Ki", "vctt_Kd", "prestero_Kp_theta",
+                "prestero_tau_d", "prestero_gamma")
+DEPTH_CONTROLS = ("fins", "prestero", "vctt", "vctt_bang_bang", "combined", "combined_bang_bang")
+HEADING_CONTROLS = ("rudder", "hctt", "combined")
+
+
+@dataclass(frozen=True)
+class AutopilotConfig:
+    """Autopilot choices, gains (SI: rad, m, s, RPM) and rates.
+
+    ``None`` gains are taken from the vehicle table (``dive_*``, ``vctt_*``, ``prestero_*``).
+    ``depth_control`` / ``heading_control`` ``None`` pick "combined" for a vehicle with CTTs (non-zero
+    thrust coefficient) and "fins" / "rudder" otherwise.
+    """
+
+    depth_control: str | None = None
+    heading_control: str | None = None
+    dive_Kp: float | None = None
+    dive_Ki: float | None = None
+    dive_Kd: float | None = None
+    vctt_Kp: float | None = None
+    vctt_Ki: float | None = None
+    vctt_Kd: float | None = None
+    prestero_Kp_theta: float | None = None
+    prestero_tau_d: float | None = None
+    prestero_gamma: float | None = None
+    pitch_max: float = np.deg2rad(30.0)  #: clip of Prestero's pitch command [rad] (safety, not in the source)
+    rudder_Kp: float = 1.0  #: rad/rad (engineering estimate)
+    rudder_Ki: float = 0.01  #: rad/(rad s)
+    rudder_Kd: float = 3.0  #: rad s/rad
+    hctt_Kp: float = 20000.0  #: RPM/rad (engineering estimate)
+    hctt_Ki: float = 100.0  #: RPM/(rad s)
+    hctt_Kd: float = 40000.0  #: RPM s/rad
+    speed_Kp: float = 500.0  #: RPM/(m/s) (engineering estimate)
+    speed_Ki: float = 50.0  #: RPM/m
+    ctt_full_speed: float = 0.6  #: m/s: at or below, CTTs carry their full share (combined forms)
+    ctt_off_speed: float = 1.2  #: m/s: at or above, CTTs are off (combined forms)
+    depth_rate: float = 10.0  #: Hz
+    heading_rate: float = 10.0  #: Hz
+    speed_rate: float = 10.0  #: Hz
+    los_lookahead: float = 10.0  #: m, line-of-sight look-ahead distance
+    acceptance_radius: float = 5.0  #: m, waypoint reached within this horizontal distance
+
+    def __post_init__(self):
+        if self.depth_control not in (None, *DEPTH_CONTROLS):
+            raise ValueError(f"depth_control {self.depth_control!r} is not one of {DEPTH_CONTROLS}")
+        if self.heading_control not in (None, *HEADING_CONTROLS):
+            raise ValueError(f"heading_control {self.heading_control!r} is not one of {HEADING_CONTROLS}")
+        if not self.ctt_off_speed > self.ctt_full_speed >= 0:
+            raise ValueError("need ctt_off_speed > ctt_full_speed >= 0 [m/s]")
+        for name in ("depth_rate", "heading_rate", "speed_rate", "los_lookahead", "acceptance_radius"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"autopilot {name} must be positive, got {getattr(self, name)}")
+
+    @classmethod
+    def from_dict(cls, values: dict) -> AutopilotConfig:
+        """Build from a mapping (mission file); unknown keys are an error naming the allowed ones."""
+        names = {f.name for f in fields(cls)}
+        unknown = sorted(set(values) - names)
+        if unknown:
+            raise ValueError(f"unknown autopilot setting(s) {', '.join(unknown)}; allowed: {', '.join(sorted(names))}")
+        return cls(**values)
+
+    def resolved(self, vehicle) -> AutopilotConfig:
+        """Fill vehicle-table gains and the default control choices from ``vehicle``.
+
+        Raises ``ValueError`` naming the gain when the chosen law needs one neither given nor in the table.
+        """
+        filled = {k: (vehicle.get(k) if getattr(self, k) is None else getattr(self, k)) for k in _TABLE_GAINS}
+        has_vctt = float(vehicle.get("k_down", 0.0)) > 0 or float(vehicle.get("k_up", 0.0)) > 0
+        has_hctt = float(vehicle.get("k_hctt", 0.0)) > 0
+        fins = "fins" if filled["dive_Kp"] is not None else "prestero"
+        filled["depth_control"] = self.depth_control or ("combined" if has_vctt else fins)
+        filled["heading_control"] = self.heading_control or ("combined" if has_hctt else "rudder")
+        needs = {"fins": "dive", "combined": "dive", "combined_bang_bang": "dive", "prestero": "prestero"}
+        family = [needs.get(filled["depth_control"])] + (["vctt"] if "vctt" in filled["depth_control"]
+                                                         or "combined" in filled["depth_control"] else [])
+        for key in _TABLE_GAINS:
+            if filled[key] is None and key.split("_")[0] in family:
+                raise ValueError(f"depth_control={filled['depth_control']!r} needs {key}, which vehicle "
+                                 f"{vehicle.name} lacks; give it in the autopilot settings")
+        return replace(self, **filled)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def wrap_angle(angle):
+    """Angle wrapped to (-pi, pi] (CasADi or numpy)."""
+    return ca.atan2(ca.sin(angle), ca.cos(angle)) if isinstance(angle, ca.SX) else np.arctan2(np.sin(angle),
+                                                                                              np.cos(angle))
+
+
+def speed_weight(u, full_speed, off_speed):
+    """CTT share in the combined controllers: 1 at or below ``full_speed``, 0 at or above ``off_speed``."""
+    return ca.fmin(ca.fmax((off_speed - u) / (off_speed - full_speed), 0), 1)
+
+
+def pid(error, error_rate, integral, kp, ki, kd, low, high, period, sample, weight=1.0):
+    """One sampled PID with output saturation and conditional-integration anti-windup (CasADi SX).
+
+    Parameters
+    ----------
+    error, error_rate : SX
+        Tracking error and its time derivative (derivative on the measurement).
+    integral : SX
+        Integral of the error held in the controller state.
+    kp, ki, kd : SX
+        Gains.
+    low, high : SX
+        Output limits.
+    period : SX
+        Sample period [s].
+    sample : SX
+        1 at a sample instant, 0 between samples (the integral only moves at samples).
+    weight : SX
+        Share of this loop (0 freezes its integral).
+
+    Returns
+    -------
+    output : SX
+        Saturated output (not weighted).
+    raw : SX
+        Unsaturated output.
+    integral_next : SX
+    """
+    raw = kp * error + ki * integral + kd * error_rate
+    output = ca.fmin(ca.fmax(raw, low), high)
+    winding = ca.logic_or(ca.logic_and(raw > high, error > 0), ca.logic_and(raw < low, error < 0))
+    moves = ca.logic_and(sample > 0.5, ca.logic_and(ca.logic_not(winding), weight > 0))
+    integral_next = ca.if_else(moves, integral + error * period, integral)
+    return output, raw, integral_next

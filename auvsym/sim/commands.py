@@ -1,0 +1,222 @@
+"""Commands: the Table 6.1 command interface as constants, time tables or replayed CSV mission logs.
+
+Every command channel is a zero-order-hold schedule (sample times and values); a channel that is not
+given is absent, not zero. User-facing channels carry degrees and RPM (the CSV log contract); they are
+converted to SI once, in :func:`channel_si`.
+
+CSV log contract (shared with system identification): a header row; a ``time`` column [s], strictly
+increasing; command columns (any subset of :data:`COMMAND_COLUMNS`); logged-track columns (any subset
+of :data:`TRACK_COLUMNS`). Each command column is replayed at its own rate: rows where it is empty are
+not samples of it.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import AuvsymError
+
+__all__ = ["COMMAND_COLUMNS", "TRACK_COLUMNS", "MISSION_CHANNELS", "Schedule", "Log", "LogError", "read_log",
+           "as_schedules", "channel_si"]
+
+#: CSV command columns: name -> (meaning, unit at the user boundary).
+COMMAND_COLUMNS = {
+    "rpm": ("propeller speed", "RPM"),
+    "depth_cmd": ("depth command, NED positive down", "m"),
+    "rudder_deg": ("rudder angle", "deg"),
+    "stern_deg": ("stern-plane (dive fin) angle", "deg"),
+    "vctt_rpm": ("both vertical CTTs", "RPM"),
+    "vctt_fwd_rpm": ("forward vertical CTT", "RPM"),
+    "vctt_aft_rpm": ("aft vertical CTT", "RPM"),
+    "hctt_fwd_rpm": ("forward horizontal CTT", "RPM"),
+    "hctt_aft_rpm": ("aft horizontal CTT", "RPM"),
+    "heading_cmd_deg": ("heading command, from north, clockwise", "deg"),
+}
+#: CSV logged-track columns: name -> (meaning, unit).
+TRACK_COLUMNS = {
+    "depth": ("depth, NED positive down", "m"),
+    "pitch_deg": ("pitch angle, nose up positive", "deg"),
+    "heading_deg": ("heading", "deg"),
+    "speed": ("speed through the water", "m/s"),
+}
+#: Channels a mission (Python or TOML) may give besides the CSV ones.
+MISSION_CHANNELS = {**COMMAND_COLUMNS, "speed_cmd": ("surge speed command (speed autopilot)", "m/s")}
+
+_DEGREES = {"rudder_deg", "stern_deg", "heading_cmd_deg", "pitch_deg", "heading_deg"}
+
+
+class LogError(AuvsymError, ValueError):
+    """A CSV mission log is malformed; the message names the file, row and column."""
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """Zero-order-hold samples of one channel.
+
+    Attributes
+    ----------
+    times : ndarray, shape (n,)
+        Sample times [s], strictly increasing. Before the first sample the first value holds.
+    values : ndarray, shape (n,)
+        Values in the channel's user unit (RPM, m, deg, m/s).
+    """
+
+    times: np.ndarray
+    values: np.ndarray
+
+    def __post_init__(self):
+        times = np.atleast_1d(np.asarray(self.times, dtype=float))
+        values = np.atleast_1d(np.asarray(self.values, dtype=float))
+        if times.shape != values.shape or times.ndim != 1 or times.size == 0:
+            raise ValueError(f"a schedule needs matching non-empty times and values, got {times.shape} and {values.shape}")
+        if not (np.all(np.isfinite(times)) and np.all(np.isfinite(values))):
+            raise ValueError("schedule times and values must be finite")
+        if np.any(np.diff(times) <= 0):
+            raise ValueError("schedule times must be strictly increasing")
+        object.__setattr__(self, "times", times)
+        object.__setattr__(self, "values", values)
+
+    @classmethod
+    def constant(cls, value: float) -> Schedule:
+        return cls(np.array([0.0]), np.array([float(value)]))
+
+    def sample(self, t: np.ndarray) -> np.ndarray:
+        """Zero-order hold at times ``t`` [s]: the last sample at or before each time."""
+        index = np.searchsorted(self.times, np.asarray(t, dtype=float), side="right") - 1
+        return self.values[np.clip(index, 0, None)]
+
+
+def as_schedules(commands, allowed=MISSION_CHANNELS) -> dict[str, Schedule]:
+    """Normalise user commands to ``{channel: Schedule}``.
+
+    Parameters
+    ----------
+    commands : mapping
+        Channel name -> a number (constant), a :class:`Schedule`, a sequence of ``(time, value)`` pairs,
+        or a mapping with ``time`` and ``value`` lists.
+    allowed : mapping
+        The channel names accepted.
+    """
+    out = {}
+    for name, spec in dict(commands or {}).items():
+        if name not in allowed:
+            raise ValueError(f"unknown command {name!r}; known commands: {', '.join(allowed)}")
+        try:
+            if isinstance(spec, Schedule):
+                out[name] = spec
+            elif isinstance(spec, (int, float)) and not isinstance(spec, bool):
+                out[name] = Schedule.constant(spec)
+            elif isinstance(spec, dict):
+                out[name] = Schedule(spec["time"], spec["value"])
+            else:
+                pairs = np.asarray(spec, dtype=float)
+                if pairs.ndim != 2 or pairs.shape[1] != 2:
+                    raise ValueError("expected a number, (time, value) pairs or {time = [...], value = [...]}")
+                out[name] = Schedule(pairs[:, 0], pairs[:, 1])
+        except (ValueError, KeyError, TypeError) as exc:
+            raise ValueError(f"command {name!r}: {exc}") from None
+    if "vctt_rpm" in out and ({"vctt_fwd_rpm", "vctt_aft_rpm"} & out.keys()):
+        raise ValueError("give either vctt_rpm (both VCTTs) or vctt_fwd_rpm/vctt_aft_rpm, not both")
+    return out
+
+
+def channel_si(name: str, values: np.ndarray) -> np.ndarray:
+    """Convert a channel from its user unit to SI (degrees -> rad; RPM, m and m/s unchanged)."""
+    return np.deg2rad(values) if name in _DEGREES else np.asarray(values, dtype=float)
+
+
+@dataclass(frozen=True)
+class Log:
+    """A parsed CSV mission log.
+
+    Attributes
+    ----------
+    path : str
+    commands : dict of str -> Schedule
+        Each command column's own samples (user units).
+    track : dict of str -> Schedule
+        Each logged-track column's samples (user units).
+    """
+
+    path: str
+    commands: dict = field(default_factory=dict)
+    track: dict = field(default_factory=dict)
+
+    @property
+    def duration(self) -> float:
+        """Last time stamp of the log [s]."""
+        ends = [s.times[-1] for s in (*self.commands.values(), *self.track.values())]
+        return float(max(ends)) if ends else 0.0
+
+
+def read_log(path: str | Path) -> Log:
+    """Parse a CSV mission log (see the module docstring for the contract).
+
+    Raises
+    ------
+    LogError
+        Missing ``time`` column, unknown column name, empty or non-numeric or NaN value, non-increasing
+        time; the message names the file, the row (1 = header) and the column.
+    """
+    path = str(path)
+    try:
+        handle = open(path, newline="", encoding="utf-8")
+    except OSError as exc:
+        raise LogError(f"{path}: cannot open log: {exc.strerror}") from None
+    with handle:
+        reader = csv.reader(handle)
+        try:
+            header = [name.strip() for name in next(reader)]
+        except StopIteration:
+            raise LogError(f"{path}: empty file, expected a header row with a 'time' column") from None
+        known = {"time", *COMMAND_COLUMNS, *TRACK_COLUMNS}
+        for col, name in enumerate(header, start=1):
+            if name not in known:
+                raise LogError(f"{path}: row 1, column {col}: unknown column name {name!r}; allowed: "
+                               f"time, {', '.join(COMMAND_COLUMNS)}, {', '.join(TRACK_COLUMNS)}")
+        if len(set(header)) != len(header):
+            raise LogError(f"{path}: row 1: duplicate column names in {header}")
+        if "time" not in header:
+            raise LogError(f"{path}: row 1: missing column 'time'")
+        if "vctt_rpm" in header and ({"vctt_fwd_rpm", "vctt_aft_rpm"} & set(header)):
+            raise LogError(f"{path}: row 1: give either vctt_rpm or vctt_fwd_rpm/vctt_aft_rpm, not both")
+        samples = {name: ([], []) for name in header if name != "time"}
+        previous = -math.inf
+        for row_number, row in enumerate(reader, start=2):
+            if not row or all(not cell.strip() for cell in row):
+                continue
+            if len(row) != len(header):
+                raise LogError(f"{path}: row {row_number}: {len(row)} fields, the header has {len(header)}")
+            values = {}
+            for name, cell in zip(header, row):
+                cell = cell.strip()
+                if not cell:
+                    if name == "time":
+                        raise LogError(f"{path}: row {row_number}, column 'time': empty time stamp")
+                    continue
+                try:
+                    value = float(cell)
+                except ValueError:
+                    raise LogError(f"{path}: row {row_number}, column {name!r}: not a number: {cell!r}") from None
+                if not math.isfinite(value):
+                    raise LogError(f"{path}: row {row_number}, column {name!r}: {cell!r} is not a finite number")
+                values[name] = value
+            t = values.pop("time")
+            if t <= previous:
+                raise LogError(f"{path}: row {row_number}, column 'time': {t:g} s is not after the previous "
+                               f"time {previous:g} s (time must be strictly increasing)")
+            previous = t
+            for name, value in values.items():
+                samples[name][0].append(t)
+                samples[name][1].append(value)
+    commands, track = {}, {}
+    for name, (times, values) in samples.items():
+        if not times:
+            continue  # a column without any sample carries no information
+        (commands if name in COMMAND_COLUMNS else track)[name] = Schedule(np.array(times), np.array(values))
+    return Log(path, commands, track)

@@ -1,0 +1,161 @@
+"""Mission files (TOML): vehicle, model options, initial state, commands or a CSV log, current,
+waypoints, autopilot settings, duration and step.
+
+Example::
+
+    vehicle = "remus100_cavr"      # bundled name or a path (relative to this file)
+    dof = 6
+    duration = 300.0               # s (default: the log's length)
+    dt = 0.01                      # s
+    [model]                        # build_model options (pitch_righting, roll, ctt_speed_loss, ...)
+    pitch_righting = "mpb"
+    [initial]                      # state names (SI), depth, north, east, speed, <angle>_deg
+    speed = 1.5
+    depth = 5.0
+    [commands]                     # constants, [[t, value], ...] or {time = [...], value = [...]}
+    rpm = 1500
+    depth_cmd = [[0, 5], [100, 10]]
+    log = "monterey.csv"           # optional CSV log to replay (path relative to this file)
+    [current]                      # velocity = [n, e, d] | times + velocities | depths + profile
+    velocity = [0.1, 0.0, 0.0]
+    [waypoints]                    # ned = [[n, e, depth], ...] or latlon = [[lat, lon, depth], ...]
+    ned = [[100, 0, 5], [100, 100, 5]]
+    [autopilot]                    # see AutopilotConfig
+    depth_control = "combined"
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import AuvsymError
+from .autopilots import AutopilotConfig
+from .commands import Log, as_schedules, read_log
+from .environment import Current
+from .guidance import Waypoints
+
+__all__ = ["Mission", "MissionError", "load_mission"]
+
+_TOP = {"vehicle", "dof", "duration", "dt", "title", "model", "initial", "commands", "current", "waypoints",
+        "autopilot"}
+_ANGLE_SETTINGS = {"pitch_max_deg": "pitch_max"}
+
+
+class MissionError(AuvsymError, ValueError):
+    """A mission file is malformed; the message names the file and key."""
+
+
+@dataclass
+class Mission:
+    """Everything a run needs besides the model (see the module docstring for the file form)."""
+
+    vehicle: str = "remus100_cavr"
+    dof: int = 6
+    model_options: dict = field(default_factory=dict)
+    duration: float | None = None
+    dt: float = 0.01
+    initial: dict = field(default_factory=dict)
+    commands: dict = field(default_factory=dict)
+    log: Log | None = None
+    current: Current | None = None
+    waypoints: Waypoints | None = None
+    autopilot: AutopilotConfig | None = None
+    title: str = ""
+    origin: str = "<memory>"
+
+    def build_model(self, vehicle_name: str | None = None):
+        """Load the vehicle (``vehicle_name`` overrides the file) and build the model."""
+        from .. import build_model, load_vehicle
+
+        name = vehicle_name or self.vehicle
+        path = Path(self.origin).parent / name if self.origin != "<memory>" else Path(name)
+        vehicle = load_vehicle(str(path) if path.suffix == ".toml" and path.exists() else name)
+        return build_model(vehicle, dof=self.dof, **self.model_options)
+
+
+def _fail(path, key, problem):
+    raise MissionError(f"{path}: {key}: {problem}")
+
+
+def load_mission(path: str | Path) -> Mission:
+    """Read and validate a mission TOML file; errors name the file and the key."""
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise MissionError(f"{path}: cannot read mission: {exc.strerror}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise MissionError(f"{path}: not valid TOML: {exc}") from None
+    unknown = sorted(set(data) - _TOP)
+    if unknown:
+        _fail(path, unknown[0], f"unknown key; allowed: {', '.join(sorted(_TOP))}")
+    mission = Mission(origin=str(path), title=str(data.get("title", "")))
+    mission.vehicle = str(data.get("vehicle", mission.vehicle))
+    mission.dof = data.get("dof", 6)
+    if mission.dof not in (3, 6):
+        _fail(path, "dof", f"must be 3 or 6, got {mission.dof!r}")
+    for key in ("duration", "dt"):
+        if key in data:
+            value = data[key]
+            if not isinstance(value, (int, float)) or isinstance(value, bool) or not value > 0:
+                _fail(path, key, f"must be a positive number of seconds, got {value!r}")
+            setattr(mission, key, float(value))
+    mission.model_options = dict(data.get("model", {}))
+    mission.initial = dict(data.get("initial", {}))
+    commands = dict(data.get("commands", {}))
+    log_name = commands.pop("log", None)
+    if log_name is not None:
+        mission.log = read_log(path.parent / str(log_name))
+    try:
+        mission.commands = as_schedules(commands)
+    except ValueError as exc:
+        _fail(path, "commands", exc)
+    if "current" in data:
+        mission.current = _current(path, dict(data["current"]))
+    if "waypoints" in data:
+        mission.waypoints = _waypoints(path, dict(data["waypoints"]))
+    if "autopilot" in data:
+        settings = dict(data["autopilot"])
+        for key, name in _ANGLE_SETTINGS.items():
+            if key in settings:
+                settings[name] = float(np.deg2rad(settings.pop(key)))
+        try:
+            mission.autopilot = AutopilotConfig.from_dict(settings)
+        except (TypeError, ValueError) as exc:
+            _fail(path, "autopilot", exc)
+    if mission.duration is None and mission.log is None and mission.waypoints is None:
+        _fail(path, "duration", "missing (needed unless a log or waypoints set the end)")
+    return mission
+
+
+def _current(path, spec) -> Current:
+    allowed = {"velocity", "times", "velocities", "depths", "profile"}
+    unknown = sorted(set(spec) - allowed)
+    if unknown:
+        _fail(path, f"current.{unknown[0]}", f"unknown key; allowed: {', '.join(sorted(allowed))}")
+    if "velocity" in spec and "velocities" in spec:
+        _fail(path, "current", "give velocity (constant) or times + velocities, not both")
+    try:
+        return Current(times=spec.get("times"), velocities=spec.get("velocities", spec.get("velocity")),
+                       depths=spec.get("depths"), profile=spec.get("profile"))
+    except (ValueError, TypeError) as exc:
+        _fail(path, "current", exc)
+
+
+def _waypoints(path, spec) -> Waypoints:
+    allowed = {"ned", "latlon", "origin"}
+    unknown = sorted(set(spec) - allowed)
+    if unknown:
+        _fail(path, f"waypoints.{unknown[0]}", f"unknown key; allowed: {', '.join(sorted(allowed))}")
+    try:
+        if ("ned" in spec) == ("latlon" in spec):
+            raise ValueError("give exactly one of ned = [[north, east, depth], ...] or latlon = [[lat, lon, depth], ...]")
+        if "ned" in spec:
+            return Waypoints(spec["ned"])
+        return Waypoints.from_latlon(spec["latlon"], spec.get("origin"))
+    except (ValueError, TypeError) as exc:
+        _fail(path, "waypoints", exc)

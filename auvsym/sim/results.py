@@ -1,0 +1,183 @@
+"""Simulation results: one object with time, states, inputs, commands and named columns; CSV and NetCDF export."""
+
+from __future__ import annotations
+
+import csv
+import io
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..io import atomic_write_bytes, atomic_write_text
+from .commands import TRACK_COLUMNS, Log
+
+__all__ = ["SimResult", "compare_track"]
+
+#: Log command columns written by ``to_csv(columns="log")``: column -> (command row, to user unit).
+_LOG_COMMANDS = {"rpm": ("n_prop", 1.0), "depth_cmd": ("depth_cmd", 1.0), "rudder_deg": ("delta_r", np.degrees),
+                 "stern_deg": ("delta_s", np.degrees), "vctt_fwd_rpm": ("n_vctt_fwd", 1.0),
+                 "vctt_aft_rpm": ("n_vctt_aft", 1.0), "hctt_fwd_rpm": ("n_hctt_fwd", 1.0),
+                 "hctt_aft_rpm": ("n_hctt_aft", 1.0), "heading_cmd_deg": ("heading_cmd", np.degrees)}
+
+
+@dataclass
+class SimResult:
+    """A simulated run.
+
+    Attributes
+    ----------
+    time : ndarray, shape (n,)
+        [s], ``t_k = t_0 + k dt``.
+    states : ndarray, shape (n, n_x)
+        Model states (``state_names``; SI, rad).
+    inputs : ndarray, shape (n, n_u)
+        Model inputs applied over the step starting at each time (after saturation; the last row repeats).
+    commands : ndarray, shape (n, n_c)
+        Held commands on the grid (``command_names``; SI). Guidance replaces depth and heading commands.
+    controller : ndarray, shape (n, n_z)
+        Controller states (integrals, held outputs, phases, waypoint index).
+    status : str
+        "completed", "mission complete" (last waypoint reached) or "diverged".
+    message : str
+        Why the run stopped (for "diverged": the time and the state that blew up).
+    warnings : list of str
+        Commands clipped to actuator limits, and similar notes.
+    given_commands : tuple of str
+        The command channels the user gave (others were not commanded).
+    log : Log or None
+        The replayed CSV log, for :meth:`compare`.
+    """
+
+    time: np.ndarray
+    states: np.ndarray
+    inputs: np.ndarray
+    commands: np.ndarray
+    controller: np.ndarray
+    state_names: tuple
+    input_names: tuple
+    command_names: tuple
+    controller_names: tuple
+    status: str = "completed"
+    message: str = ""
+    warnings: list = field(default_factory=list)
+    given_commands: tuple = ()
+    log: Log | None = None
+    metadata: dict = field(default_factory=dict)
+
+    # ------------------------------------------------------------------ named columns
+    @property
+    def columns(self) -> tuple[str, ...]:
+        """Every name :meth:`__getitem__` accepts."""
+        derived = ("depth", "pitch_deg", "heading_deg", "roll_deg", "speed")
+        return ("time", *self.state_names, *self.input_names, *(f"cmd_{n}" for n in self.command_names), *derived)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """A column by name: time, a state, an input, ``cmd_<command>``, or depth, pitch_deg, heading_deg,
+        roll_deg, speed (speed = norm of the body velocity over ground [m/s])."""
+        if name == "time":
+            return self.time
+        if name in self.state_names:
+            return self.states[:, self.state_names.index(name)]
+        if name in self.input_names:
+            return self.inputs[:, self.input_names.index(name)]
+        if name.startswith("cmd_") and name[4:] in self.command_names:
+            return self.commands[:, self.command_names.index(name[4:])]
+        derived = {"depth": "z", "pitch_deg": "theta", "heading_deg": "psi", "roll_deg": "phi"}
+        if name in derived and derived[name] in self.state_names:
+            value = self[derived[name]]
+            return value if name == "depth" else np.degrees(value)
+        if name == "speed":
+            velocity = [self[n] for n in ("u", "v", "w") if n in self.state_names]
+            return np.sqrt(np.sum(np.square(velocity), axis=0))
+        raise KeyError(f"no result column {name!r}; columns: {', '.join(self.columns)}")
+
+    def __len__(self) -> int:
+        return self.time.size
+
+    @property
+    def final_state(self) -> dict[str, float]:
+        return dict(zip(self.state_names, map(float, self.states[-1])))
+
+    # ------------------------------------------------------------------ statistics
+    def compare(self, log: Log | None = None) -> dict[str, dict[str, float]]:
+        """Seed statistics of simulated minus logged track (sec. 4.1): mean, std and RMS of the error.
+
+        Returns ``{column: {"mean": ..., "std": ..., "rms": ..., "n": ...}}`` in the column's unit, for
+        each logged-track column (depth [m], pitch_deg, heading_deg (wrapped), speed [m/s]) inside the run.
+        """
+        log = log or self.log
+        if log is None:
+            raise ValueError("no log to compare with: pass one, or simulate a replayed CSV log")
+        return compare_track(self, log)
+
+    # ------------------------------------------------------------------ export
+    def to_csv(self, path, columns: str = "all") -> None:
+        """Write the run as CSV (atomically).
+
+        ``columns="all"``: time, states, inputs, commands (SI, names as in :attr:`columns`).
+        ``columns="log"``: the CSV log contract (time, the given command columns in user units, and the
+        track columns depth, pitch_deg, heading_deg, speed), readable by :func:`auvsym.sim.read_log`.
+        """
+        if columns == "all":
+            names = ["time", *self.state_names, *self.input_names, *(f"cmd_{n}" for n in self.command_names)]
+            data = np.column_stack([self.time, self.states, self.inputs, self.commands])
+        elif columns == "log":
+            names, cols = ["time"], [self.time]
+            for column, (row, convert) in _LOG_COMMANDS.items():
+                if row in self.given_commands:
+                    names.append(column)
+                    value = self.commands[:, self.command_names.index(row)]
+                    cols.append(convert(value) if callable(convert) else value)
+            for column in TRACK_COLUMNS:
+                try:
+                    cols.append(self[column])
+                    names.append(column)
+                except KeyError:
+                    pass
+            data = np.column_stack(cols)
+        else:
+            raise ValueError(f"columns must be 'all' or 'log', got {columns!r}")
+        buffer = io.StringIO()
+        writer = csv.writer(buffer, lineterminator="\n")
+        writer.writerow(names)
+        writer.writerows([f"{v:.10g}" for v in row] for row in data)
+        atomic_write_text(path, buffer.getvalue())
+
+    def to_netcdf(self, path) -> None:
+        """Write NetCDF-3 (scipy.io.netcdf_file, no extra dependency): one variable per column, dimension time."""
+        from scipy.io import netcdf_file
+
+        buffer = io.BytesIO()
+        nc = netcdf_file(buffer, "w")
+        nc.title = "auvsym simulation"
+        nc.status = self.status
+        nc.message = self.message or ""
+        nc.createDimension("time", self.time.size)
+        names = ["time", *self.state_names, *self.input_names, *(f"cmd_{n}" for n in self.command_names)]
+        units = {"time": "s"}
+        for name in names:
+            var = nc.createVariable(name, "d", ("time",))
+            var[:] = self[name]
+            if name in units:
+                var.units = units[name]
+        nc.flush()
+        data = buffer.getvalue()
+        nc.close()
+        atomic_write_bytes(path, data)
+
+
+def compare_track(result: SimResult, log: Log) -> dict[str, dict[str, float]]:
+    """Simulated minus logged track at the log's sample times inside the run (see :meth:`SimResult.compare`)."""
+    out = {}
+    for column, schedule in log.track.items():
+        inside = (schedule.times >= result.time[0]) & (schedule.times <= result.time[-1])
+        if not np.any(inside):
+            continue
+        t = schedule.times[inside]
+        simulated = np.interp(t, result.time, result[column])
+        error = simulated - schedule.values[inside]
+        if column == "heading_deg":
+            error = (error + 180.0) % 360.0 - 180.0
+        out[column] = {"mean": float(np.mean(error)), "std": float(np.std(error)),
+                       "rms": float(np.sqrt(np.mean(error ** 2))), "n": int(error.size)}
+    return out
