@@ -1,0 +1,150 @@
+"""A plain numpy implementation of the same closed loop (second code path and benchmark baseline).
+
+Straightforward on purpose: the model's own numpy right-hand side (:meth:`auvsym.Model.rhs`), RK4 and
+the same autopilot laws written with Python scalars, one step at a time. It supports the depth,
+heading and speed autopilots, direct commands and time-varying currents (no waypoints or current
+depth profile); it exists to check and to time the generated closed loop, not to be used for speed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .loop import COMMAND_NAMES, CONTROLLER_NAMES, SETTING_NAMES
+
+__all__ = ["reference_rollout"]
+
+
+def _pid(e, e_rate, integral, kp, ki, kd, low, high, period, sample, weight=1.0):
+    raw = kp * e + ki * integral + kd * e_rate
+    out = min(max(raw, low), high)
+    winding = (raw > high and e > 0) or (raw < low and e < 0)
+    if sample and not winding and weight > 0:
+        integral = integral + e * period
+    return out, raw, integral
+
+
+def _weight(u, full, off):
+    return min(max((off - u) / (off - full), 0.0), 1.0)
+
+
+def reference_rollout(model, x0, z0, commands, params, settings):
+    """Roll the closed loop out in numpy.
+
+    Parameters
+    ----------
+    model : Model
+    x0 : ndarray, shape (n_x,)
+    z0 : ndarray, shape (n_z,)
+    commands : ndarray, shape (n_c, n_steps)
+        Held commands (rows :data:`~auvsym.sim.loop.COMMAND_NAMES`).
+    params : ndarray, shape (n_p,)
+    settings : ndarray
+        Rows :data:`~auvsym.sim.loop.SETTING_NAMES` (no waypoint or profile rows).
+
+    Returns
+    -------
+    X, Z, U : ndarray, shapes (n_x, n_steps), (n_z, n_steps), (n_u, n_steps)
+        As the generated rollout: state and controller state after each step, inputs over each step.
+    """
+    if len(settings) != len(SETTING_NAMES):
+        raise ValueError("the numpy reference loop supports no waypoints or current depth profile")
+    g = dict(zip(SETTING_NAMES, map(float, settings)))
+    names = model.state_names
+    si = {n: i for i, n in enumerate(names)}
+    n_steps = commands.shape[1]
+    X = np.empty((len(names), n_steps))
+    Z = np.empty((len(CONTROLLER_NAMES), n_steps))
+    U = np.empty((len(model.input_names), n_steps))
+    x, z = np.array(x0, dtype=float), dict(zip(CONTROLLER_NAMES, map(float, z0)))
+    pv = dict(zip(model.param_names, params))
+    ff_gain = math.sqrt(-pv["Xuu"] / pv["c_prop"])
+    dt = g["dt"]
+    n_nu = len(model.velocity_names)
+
+    def s(name):
+        return x[si[name]] if name in si else 0.0
+
+    for k in range(n_steps):
+        c = dict(zip(COMMAND_NAMES, commands[:, k]))
+        rates = model.rhs(x, np.zeros(len(model.input_names)), params)[n_nu:]  # kinematics: inputs don't enter
+        kin = dict(zip(names[n_nu:], rates))
+        u_fwd = s("u")
+        # depth
+        sample = z["phase_depth"] < 0.5
+        period = g["k_depth"] * dt
+        e, e_rate = c["depth_cmd"] - s("z"), -kin["z"]
+        fin_pid, _, int_fin = _pid(e, e_rate, z["int_fin"], g["dive_Kp"], g["dive_Ki"], g["dive_Kd"],
+                                   -g["stern_max"], g["stern_max"], period, sample)
+        gam = g["prestero_gamma"]
+        theta_d = min(max(gam * e, -g["pitch_max"]), g["pitch_max"])
+        theta_d_rate = gam * e_rate if abs(gam * e) < g["pitch_max"] else 0.0
+        fin_pre = min(max(-g["prestero_Kp_theta"] * ((theta_d - s("theta")) + g["prestero_tau_d"]
+                                                     * (theta_d_rate - s("q"))), -g["stern_max"]), g["stern_max"])
+        fin_out = fin_pre if g["fin_law"] > 1.5 else fin_pid
+        if not 0.5 < g["fin_law"] < 1.5:
+            int_fin = z["int_fin"]
+        w_v = _weight(u_fwd, g["ctt_full_speed"], g["ctt_off_speed"]) if g["vctt_blend"] > 0.5 else 1.0
+        v_lin, v_raw, int_vctt = _pid(e, e_rate, z["int_vctt"], g["vctt_Kp"], g["vctt_Ki"], g["vctt_Kd"],
+                                      g["vctt_min"], g["vctt_max"], period, sample, w_v)
+        bang = g["vctt_max"] if v_raw > 0 else (g["vctt_min"] if v_raw < 0 else 0.0)
+        v_out = w_v * (bang if g["vctt_law"] > 1.5 else v_lin)
+        if g["vctt_law"] < 0.5:
+            int_vctt = z["int_vctt"]
+        held_ds = fin_out if sample else z["held_delta_s"]
+        held_v = v_out if sample else z["held_vctt"]
+        # heading
+        sample_h = z["phase_heading"] < 0.5
+        period_h = g["k_heading"] * dt
+        eh = math.atan2(math.sin(c["heading_cmd"] - s("psi")), math.cos(c["heading_cmd"] - s("psi")))
+        psi_rate = kin.get("psi", 0.0)
+        rud, _, int_rud = _pid(eh, -psi_rate, z["int_rudder"], g["rudder_Kp"], g["rudder_Ki"], g["rudder_Kd"],
+                               -g["rudder_max"], g["rudder_max"], period_h, sample_h)
+        if g["rudder_on"] < 0.5:
+            int_rud = z["int_rudder"]
+        w_h = _weight(u_fwd, g["ctt_full_speed"], g["ctt_off_speed"]) if g["hctt_blend"] > 0.5 else 1.0
+        hct, _, int_hctt = _pid(eh, -psi_rate, z["int_hctt"], g["hctt_Kp"], g["hctt_Ki"], g["hctt_Kd"],
+                                g["hctt_min"], g["hctt_max"], period_h, sample_h, w_h)
+        if g["hctt_on"] < 0.5:
+            int_hctt = z["int_hctt"]
+        held_dr = -rud if sample_h else z["held_delta_r"]
+        held_h = w_h * hct if sample_h else z["held_hctt"]
+        # speed
+        sample_s = z["phase_speed"] < 0.5
+        ff = c["speed_cmd"] * ff_gain
+        spd, _, int_spd = _pid(c["speed_cmd"] - u_fwd, 0.0, z["int_speed"], g["speed_Kp"], g["speed_Ki"], 0.0,
+                               g["prop_min"] - ff, g["prop_max"] - ff, g["k_speed"] * dt, sample_s)
+        if g["speed_on"] < 0.5:
+            int_spd = z["int_speed"]
+        held_p = ff + spd if sample_s else z["held_prop"]
+
+        def clip(v, lo, hi):
+            return min(max(v, lo), hi)
+
+        act = {"n_prop": held_p if g["speed_on"] > 0.5 else clip(c["n_prop"], g["prop_min"], g["prop_max"]),
+               "delta_s": held_ds if g["fin_law"] > 0.5 else clip(c["delta_s"], -g["stern_max"], g["stern_max"]),
+               "delta_r": held_dr if g["rudder_on"] > 0.5 else clip(c["delta_r"], -g["rudder_max"], g["rudder_max"]),
+               "n_vctt_fwd": held_v if g["vctt_law"] > 0.5 else clip(c["n_vctt_fwd"], g["vctt_min"], g["vctt_max"]),
+               "n_vctt_aft": held_v if g["vctt_law"] > 0.5 else clip(c["n_vctt_aft"], g["vctt_min"], g["vctt_max"]),
+               "n_hctt_fwd": held_h if g["hctt_on"] > 0.5 else clip(c["n_hctt_fwd"], g["hctt_min"], g["hctt_max"]),
+               "n_hctt_aft": -held_h if g["hctt_on"] > 0.5 else clip(c["n_hctt_aft"], g["hctt_min"], g["hctt_max"]),
+               "current_x": c["current_x"], "current_y": c["current_y"], "current_z": c["current_z"]}
+        u = np.array([act[n] for n in model.input_names])
+        k1 = model.rhs(x, u, params)
+        k2 = model.rhs(x + dt / 2 * k1, u, params)
+        k3 = model.rhs(x + dt / 2 * k2, u, params)
+        k4 = model.rhs(x + dt * k3, u, params)
+        x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+        def advance(phase, kk):
+            return 0.0 if phase + 1 > kk - 0.5 else phase + 1
+
+        z.update(int_fin=int_fin, int_vctt=int_vctt, int_rudder=int_rud, int_hctt=int_hctt, int_speed=int_spd,
+                 held_delta_s=held_ds, held_vctt=held_v, held_delta_r=held_dr, held_hctt=held_h, held_prop=held_p,
+                 phase_depth=advance(z["phase_depth"], g["k_depth"]),
+                 phase_heading=advance(z["phase_heading"], g["k_heading"]),
+                 phase_speed=advance(z["phase_speed"], g["k_speed"]))
+        X[:, k], Z[:, k], U[:, k] = x, [z[n] for n in CONTROLLER_NAMES], u
+    return X, Z, U
