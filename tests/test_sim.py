@@ -196,7 +196,8 @@ def test_pitch_with_and_without_mpb(cavr):
     pitch = {}
     for righting in ("mpb", "uncorrected"):
         model = auvsym.build_model(cavr, pitch_righting=righting)
-        result = simulate(model, {"rpm": 1500.0, "stern_deg": 2.0}, duration=20.0, initial={"speed": 1.5, "depth": 20.0})
+        result = simulate(model, {"rpm": 1500.0, "stern_deg": 2.0}, duration=20.0,
+                          initial={"speed": 1.5, "depth": 20.0})
         pitch[righting] = np.max(np.abs(result["theta"]))
     assert pitch["mpb"] < pitch["uncorrected"] / 5
 

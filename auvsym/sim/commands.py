@@ -73,7 +73,8 @@ class Schedule:
         times = np.atleast_1d(np.asarray(self.times, dtype=float))
         values = np.atleast_1d(np.asarray(self.values, dtype=float))
         if times.shape != values.shape or times.ndim != 1 or times.size == 0:
-            raise ValueError(f"a schedule needs matching non-empty times and values, got {times.shape} and {values.shape}")
+            raise ValueError(f"a schedule needs matching non-empty times and values, got {times.shape} and "
+                             f"{values.shape}")
         if not (np.all(np.isfinite(times)) and np.all(np.isfinite(values))):
             raise ValueError("schedule times and values must be finite")
         if np.any(np.diff(times) <= 0):

@@ -10,7 +10,6 @@ Rollouts are ``mapaccum`` blocks of that step, compiled with :func:`auvsym.codeg
 from __future__ import annotations
 
 import casadi as ca
-import numpy as np
 
 from ..codegen import compile_function
 from ..codegen.translate import CasadiModel
@@ -22,10 +21,11 @@ __all__ = ["COMMAND_NAMES", "CONTROLLER_NAMES", "SETTING_NAMES", "setting_names"
 #: Rows of the command vector ``c`` (SI: RPM, m, rad, m/s).
 COMMAND_NAMES = ("n_prop", "depth_cmd", "heading_cmd", "speed_cmd", "delta_s", "delta_r", "n_vctt_fwd",
                  "n_vctt_aft", "n_hctt_fwd", "n_hctt_aft", "current_x", "current_y", "current_z")
-#: Rows of the controller state ``z``: integrals, held outputs, sample phases, guidance.
+#: Rows of the controller state ``z``: integrals, held outputs, sample phases, guidance, and the depth and
+#: heading goals used over the last step (commands or guidance).
 CONTROLLER_NAMES = ("int_fin", "int_vctt", "int_rudder", "int_hctt", "int_speed", "held_delta_s", "held_vctt",
                     "held_delta_r", "held_hctt", "held_prop", "phase_depth", "phase_heading", "phase_speed",
-                    "waypoint", "done")
+                    "waypoint", "done", "goal_depth", "goal_heading")
 #: Rows of the settings vector ``g`` before the waypoint and current-profile tables.
 SETTING_NAMES = ("dt", "k_depth", "k_heading", "k_speed", "fin_law", "vctt_law", "vctt_blend", "rudder_on",
                  "hctt_on", "hctt_blend", "speed_on", "guidance_on", "dive_Kp", "dive_Ki", "dive_Kd", "vctt_Kp",
@@ -193,7 +193,8 @@ def closed_loop_step(model, n_waypoints: int = 0, n_profile: int = 0) -> ca.Func
                   held_prop=held_prop, phase_depth=advance(Z["phase_depth"], G["k_depth"]),
                   phase_heading=advance(Z["phase_heading"], G["k_heading"]),
                   phase_speed=advance(Z["phase_speed"], G["k_speed"]),
-                  waypoint=active_next, done=ca.fmax(Z["done"], ca.SX(0) + done_now))
+                  waypoint=active_next, done=ca.fmax(Z["done"], ca.SX(0) + done_now),
+                  goal_depth=depth_cmd, goal_heading=heading_cmd)
     z_next = ca.vertcat(*(z_next[n] for n in CONTROLLER_NAMES))
     return ca.Function("auvsym_closed_loop", [x, z, c, p, g], [x_next, z_next, u], ["x", "z", "c", "p", "g"],
                        ["x_next", "z_next", "u"])
@@ -205,8 +206,8 @@ def rollout(model, n_waypoints: int = 0, n_profile: int = 0, block: int = 1000, 
 
     Returns a Function ``(x0, z0, C, p, g) -> (X, Z, U)`` with ``C`` shape (n_c, block) and ``X``, ``Z``,
     ``U`` the states, controller states and inputs after/at each step, shapes (n, block). With
-    ``batch > 1`` every argument and result is ``batch`` such blocks side by side (evaluated on 2 threads); ``p`` and ``g``
-    may be single columns, shared by all missions.
+    ``batch > 1`` every argument and result is ``batch`` such blocks side by side (evaluated on 2
+    threads); ``p`` and ``g`` may be single columns, shared by all missions.
     """
     key = (id(model), n_waypoints, n_profile, block, compiled, batch)
     if key not in _CACHE:

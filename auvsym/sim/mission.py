@@ -153,7 +153,8 @@ def _waypoints(path, spec) -> Waypoints:
         _fail(path, f"waypoints.{unknown[0]}", f"unknown key; allowed: {', '.join(sorted(allowed))}")
     try:
         if ("ned" in spec) == ("latlon" in spec):
-            raise ValueError("give exactly one of ned = [[north, east, depth], ...] or latlon = [[lat, lon, depth], ...]")
+            raise ValueError("give exactly one of ned = [[north, east, depth], ...] or "
+                             "latlon = [[lat, lon, depth], ...]")
         if "ned" in spec:
             return Waypoints(spec["ned"])
         return Waypoints.from_latlon(spec["latlon"], spec.get("origin"))

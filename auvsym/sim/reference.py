@@ -145,6 +145,7 @@ def reference_rollout(model, x0, z0, commands, params, settings):
                  held_delta_s=held_ds, held_vctt=held_v, held_delta_r=held_dr, held_hctt=held_h, held_prop=held_p,
                  phase_depth=advance(z["phase_depth"], g["k_depth"]),
                  phase_heading=advance(z["phase_heading"], g["k_heading"]),
-                 phase_speed=advance(z["phase_speed"], g["k_speed"]))
+                 phase_speed=advance(z["phase_speed"], g["k_speed"]),
+                 goal_depth=c["depth_cmd"], goal_heading=c["heading_cmd"])
         X[:, k], Z[:, k], U[:, k] = x, [z[n] for n in CONTROLLER_NAMES], u
     return X, Z, U

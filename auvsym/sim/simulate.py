@@ -175,7 +175,8 @@ def _prepare(model, commands, duration, dt, initial, current, waypoints, autopil
         start = [x0[model.state_index("x")], x0[model.state_index("y")], x0[model.state_index("z")]]
         table = np.vstack([start, wp.points])
         n_wp = table.shape[0]
-        settings.update({f"wp{i}_{a}": table[i, j] for i in range(n_wp) for j, a in enumerate(("north", "east", "depth"))})
+        axes = ("north", "east", "depth")
+        settings.update({f"wp{i}_{a}": table[i, j] for i in range(n_wp) for j, a in enumerate(axes)})
     n_prof = current.n_profile
     for i in range(n_prof):
         settings.update({f"prof{i}_depth": current.depths[i], **{f"prof{i}_{a}": current.profile[i, j]
@@ -210,7 +211,7 @@ def _resolve(model, mission_or_commands, kw):
         base["commands"] = {**base["log"].commands, **base["commands"]}
         if base["duration"] is None:
             base["duration"] = base["log"].duration
-        if base["initial"] is None:
+        if not base["initial"]:
             base["initial"] = _log_initial(model, base["log"])
     if base["duration"] is None:
         raise ValueError("give a duration [s] (or a log or mission that sets one)")
@@ -308,11 +309,17 @@ def simulate(model, mission_or_commands=None, *, duration: float | None = None, 
     U[:, end] = U[:, end - 1] if end > 0 else 0.0
     keep = slice(0, end + 1)
     cmds = np.concatenate([setup.commands, setup.commands[:, -1:]], axis=1)[:, keep]
+    if setup.n_waypoints and end > 0:  # guidance set the goals: record those instead of the (absent) commands
+        for row, goal in (("depth_cmd", "goal_depth"), ("heading_cmd", "goal_heading")):
+            cmds[COMMAND_NAMES.index(row), :end] = Z[CONTROLLER_NAMES.index(goal), 1:end + 1]
+            cmds[COMMAND_NAMES.index(row), end] = cmds[COMMAND_NAMES.index(row), end - 1]
     time = np.arange(end + 1) * opts["dt"]
     return SimResult(time=time, states=X[:, keep].T.copy(), inputs=U[:, keep].T.copy(), commands=cmds.T.copy(),
                      controller=Z[:, keep].T.copy(), state_names=model.state_names, input_names=model.input_names,
                      command_names=COMMAND_NAMES, controller_names=CONTROLLER_NAMES, status=status, message=message,
-                     warnings=setup.notes, given_commands=setup.given, log=opts["log"],
+                     warnings=setup.notes,
+                     given_commands=setup.given + (("depth_cmd", "heading_cmd") if setup.n_waypoints else ()),
+                     log=opts["log"],
                      metadata={"dt": opts["dt"], "vehicle": (vehicle or model.vehicle).name, "dof": model.dof})
 
 

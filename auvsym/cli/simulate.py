@@ -1,0 +1,50 @@
+"""``auvsym simulate MISSION.toml``: run a mission, print a summary, write results and plots."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from ..sim import load_mission, simulate
+
+
+def register(sub) -> None:
+    parser = sub.add_parser("simulate", help="simulate a mission file (commands, CSV log replay, waypoints)")
+    parser.add_argument("mission", help="mission TOML file")
+    parser.add_argument("--vehicle", help="bundled vehicle name or vehicle TOML (overrides the mission's)")
+    parser.add_argument("--out", help="write results: .csv (all columns), .log.csv (log contract) or .nc (NetCDF)")
+    parser.add_argument("--plot", metavar="DIR", help="write motion, actuator and 3D-track PNG plots into DIR")
+    parser.add_argument("--duration", type=float, help="override the mission duration [s]")
+    parser.add_argument("--no-compile", action="store_true", help="use the CasADi virtual machine, no C compiler")
+    parser.set_defaults(run=_run)
+
+
+def _run(args) -> int:
+    mission = load_mission(args.mission)
+    model = mission.build_model(args.vehicle)
+    result = simulate(model, mission, duration=args.duration, compiled=not args.no_compile, progress=None)
+    final = result.final_state
+    summary = {"status": result.status, "time_s": float(result.time[-1]),
+               "final": {k: round(v, 6) for k, v in final.items()}}
+    if result.message:
+        summary["message"] = result.message
+    if result.warnings:
+        summary["warnings"] = result.warnings
+    if result.log is not None and result.log.track:
+        summary["error_vs_log"] = result.compare()
+    print(json.dumps(summary, indent=2))
+    if args.out:
+        out = Path(args.out)
+        if out.name.endswith(".log.csv"):
+            result.to_csv(out, columns="log")
+        elif out.suffix == ".csv":
+            result.to_csv(out)
+        elif out.suffix == ".nc":
+            result.to_netcdf(out)
+        else:
+            raise ValueError(f"--out {out}: unknown format; use .csv, .log.csv or .nc")
+    if args.plot:
+        from ..sim.plots import save_plots
+
+        save_plots(result, args.plot, title=mission.title or Path(args.mission).stem)
+    return 0 if result.status != "diverged" else 3
