@@ -10,13 +10,15 @@ Rollouts are ``mapaccum`` blocks of that step, compiled with :func:`auvsym.codeg
 from __future__ import annotations
 
 import casadi as ca
+import numpy as np
 
 from ..codegen import compile_function
 from ..codegen.translate import CasadiModel
 from .autopilots import pid, speed_weight, wrap_angle
 from .guidance import los_guidance
 
-__all__ = ["COMMAND_NAMES", "CONTROLLER_NAMES", "SETTING_NAMES", "setting_names", "closed_loop_step", "rollout"]
+__all__ = ["COMMAND_NAMES", "CONTROLLER_NAMES", "SETTING_NAMES", "setting_names", "closed_loop_step", "rollout",
+           "mass_inverse"]
 
 #: Rows of the command vector ``c`` (SI: RPM, m, rad, m/s).
 COMMAND_NAMES = ("n_prop", "depth_cmd", "heading_cmd", "speed_cmd", "delta_s", "delta_r", "n_vctt_fwd",
@@ -37,11 +39,13 @@ SETTING_NAMES = ("dt", "k_depth", "k_heading", "k_speed", "fin_law", "vctt_law",
 _CACHE: dict = {}
 
 
-def setting_names(n_waypoints: int, n_profile: int) -> tuple[str, ...]:
-    """All rows of ``g``: the settings, then waypoint rows (start point first), then the current profile."""
+def setting_names(n_velocities: int, n_waypoints: int, n_profile: int) -> tuple[str, ...]:
+    """All rows of ``g``: the settings, the inverse mass matrix (column-major), waypoint rows (start point
+    first), then the current profile."""
+    minv = tuple(f"minv_{i}_{j}" for j in range(n_velocities) for i in range(n_velocities))
     wp = tuple(f"wp{i}_{axis}" for i in range(n_waypoints) for axis in ("north", "east", "depth"))
     prof = tuple(f"prof{i}_{axis}" for i in range(n_profile) for axis in ("depth", "north", "east", "down"))
-    return SETTING_NAMES + wp + prof
+    return SETTING_NAMES + minv + wp + prof
 
 
 def _clip(value, low, high):
@@ -77,8 +81,8 @@ def closed_loop_step(model, n_waypoints: int = 0, n_profile: int = 0) -> ca.Func
         raise ValueError("the simulator needs a model built with actuator and current inputs "
                          "(build_model(..., inputs='actuators' or 'both', current=True))")
     cm = CasadiModel(model)
-    ode = ca.Function("ode", [cm.x, cm.u, cm.p], [cm.xdot])
-    names = setting_names(n_waypoints, n_profile)
+    n_nu = len(model.velocity_names)
+    names = setting_names(n_nu, n_waypoints, n_profile)
     x = ca.SX.sym("x", len(model.state_names))
     z = ca.SX.sym("z", len(CONTROLLER_NAMES))
     c = ca.SX.sym("c", len(COMMAND_NAMES))
@@ -88,11 +92,17 @@ def closed_loop_step(model, n_waypoints: int = 0, n_profile: int = 0) -> ca.Func
     Z = {n: z[i] for i, n in enumerate(CONTROLLER_NAMES)}
     C = {n: c[i] for i, n in enumerate(COMMAND_NAMES)}
     G = {n: g[i] for i, n in enumerate(names)}
+    # The mass matrix depends on the parameters only: its inverse comes in with the settings, computed
+    # once per run by mass_inverse (the per-step symbolic solve would cost a third of the step).
+    start = len(SETTING_NAMES)
+    minv = ca.reshape(g[start:start + n_nu * n_nu], n_nu, n_nu)
+    ode = ca.Function("ode", [cm.x, cm.u, cm.p, cm_minv := ca.SX.sym("minv", n_nu, n_nu)],
+                      [ca.vertcat(ca.mtimes(cm_minv, cm.forcing), cm.xdot[n_nu:])])
     P = {n: p[i] for i, n in enumerate(model.param_names)}
     zero = ca.SX(0)
     state = lambda name: X.get(name, zero)  # noqa: E731 (3DOF has no v, r, psi, ...)
-    kin = ca.Function("kin", [cm.x], [cm.xdot[len(model.velocity_names):]])
-    rates = dict(zip(model.state_names[len(model.velocity_names):], ca.vertsplit(kin(x))))
+    kin = ca.Function("kin", [cm.x], [cm.xdot[n_nu:]])
+    rates = dict(zip(model.state_names[n_nu:], ca.vertsplit(kin(x))))
     z_rate = rates["z"]
     psi_rate = rates.get("psi", zero)
     dt = G["dt"]
@@ -178,10 +188,10 @@ def closed_loop_step(model, n_waypoints: int = 0, n_profile: int = 0) -> ca.Func
     u = ca.vertcat(*(act[name] for name in model.input_names))
 
     # ---------------------------------------------------------------- RK4 with the inputs held over the step
-    k1 = ode(x, u, p)
-    k2 = ode(x + dt / 2 * k1, u, p)
-    k3 = ode(x + dt / 2 * k2, u, p)
-    k4 = ode(x + dt * k3, u, p)
+    k1 = ode(x, u, p, minv)
+    k2 = ode(x + dt / 2 * k1, u, p, minv)
+    k3 = ode(x + dt / 2 * k2, u, p, minv)
+    k4 = ode(x + dt * k3, u, p, minv)
     x_next = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
     def advance(phase, k):
@@ -198,6 +208,16 @@ def closed_loop_step(model, n_waypoints: int = 0, n_profile: int = 0) -> ca.Func
     z_next = ca.vertcat(*(z_next[n] for n in CONTROLLER_NAMES))
     return ca.Function("auvsym_closed_loop", [x, z, c, p, g], [x_next, z_next, u], ["x", "z", "c", "p", "g"],
                        ["x_next", "z_next", "u"])
+
+
+def mass_inverse(model, p) -> np.ndarray:
+    """Inverse of the model's mass matrix (rigid body + added mass) at parameters ``p``, shape (n_nu, n_nu)."""
+    key = ("mass", id(model))
+    if key not in _CACHE:
+        cm = CasadiModel(model)
+        _CACHE[key] = (model, ca.Function("mass", [cm.p], [cm.mass]))
+    mass = np.array(_CACHE[key][1](p), dtype=float)
+    return np.linalg.inv(mass)
 
 
 def rollout(model, n_waypoints: int = 0, n_profile: int = 0, block: int = 1000, compiled: bool = True,

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from .loop import COMMAND_NAMES, CONTROLLER_NAMES, SETTING_NAMES
+from .loop import COMMAND_NAMES, CONTROLLER_NAMES, SETTING_NAMES, setting_names
 
 __all__ = ["reference_rollout"]
 
@@ -49,9 +49,9 @@ def reference_rollout(model, x0, z0, commands, params, settings):
     X, Z, U : ndarray, shapes (n_x, n_steps), (n_z, n_steps), (n_u, n_steps)
         As the generated rollout: state and controller state after each step, inputs over each step.
     """
-    if len(settings) != len(SETTING_NAMES):
+    if len(settings) != len(setting_names(len(model.velocity_names), 0, 0)):
         raise ValueError("the numpy reference loop supports no waypoints or current depth profile")
-    g = dict(zip(SETTING_NAMES, map(float, settings)))
+    g = dict(zip(SETTING_NAMES, map(float, settings)))  # it solves with the mass matrix itself (Model.rhs)
     names = model.state_names
     si = {n: i for i, n in enumerate(names)}
     n_steps = commands.shape[1]

@@ -19,7 +19,7 @@ from .autopilots import AutopilotConfig
 from .commands import Log, as_schedules, channel_si
 from .environment import Current
 from .guidance import Waypoints
-from .loop import COMMAND_NAMES, CONTROLLER_NAMES, rollout, setting_names
+from .loop import COMMAND_NAMES, CONTROLLER_NAMES, mass_inverse, rollout, setting_names
 from .results import SimResult
 
 __all__ = ["simulate", "simulate_batch", "SimulationWarning", "DIVERGENCE_SPEED", "CHANNEL_ROWS",
@@ -181,7 +181,10 @@ def _prepare(model, commands, duration, dt, initial, current, waypoints, autopil
     for i in range(n_prof):
         settings.update({f"prof{i}_depth": current.depths[i], **{f"prof{i}_{a}": current.profile[i, j]
                                                                  for j, a in enumerate(("north", "east", "down"))}})
-    names = setting_names(n_wp, n_prof)
+    n_nu = len(model.velocity_names)
+    names = setting_names(n_nu, n_wp, n_prof)
+    minv = mass_inverse(model, model.param_values(vehicle))
+    settings.update({f"minv_{i}_{j}": minv[i, j] for i in range(n_nu) for j in range(n_nu)})
     g = np.array([float(settings.get(n, 0.0)) for n in names])
     z0 = np.zeros(len(CONTROLLER_NAMES))
     z0[CONTROLLER_NAMES.index("waypoint")] = 1.0
@@ -223,7 +226,7 @@ def _resolve(model, mission_or_commands, kw):
 def simulate(model, mission_or_commands=None, *, duration: float | None = None, dt: float | None = None,
              initial: dict | None = None, current: Current | None = None, waypoints=None,
              autopilot: AutopilotConfig | dict | None = None, log: Log | None = None, vehicle=None,
-             compiled: bool = True, block: int = 1000, progress: bool | None = None) -> SimResult:
+             compiled: bool = True, block: int = 5000, progress: bool | None = None) -> SimResult:
     """Simulate ``model`` in closed loop at a fixed step (RK4), controllers at their own rates.
 
     Parameters
@@ -256,7 +259,7 @@ def simulate(model, mission_or_commands=None, *, duration: float | None = None, 
         Coefficient values (default: the model's vehicle); the same compiled code serves any values.
     compiled : bool, default True
         Compile the closed loop to C (else the CasADi virtual machine: no compile time, slower steps).
-    block : int, default 1000
+    block : int, default 5000
         Steps per call of the compiled rollout (progress and divergence checks between blocks).
     progress : bool, optional
         Show a progress bar (default: on a terminal).
@@ -273,38 +276,55 @@ def simulate(model, mission_or_commands=None, *, duration: float | None = None, 
                      opts["waypoints"], opts["autopilot"], vehicle)
     p = model.param_values(vehicle)
     fn = rollout(model, setup.n_waypoints, setup.n_profile, block, compiled)
-    n_x, n_z, n_c, n_u = len(model.state_names), len(CONTROLLER_NAMES), len(COMMAND_NAMES), len(model.input_names)
+    n_x, n_z, n_u = len(model.state_names), len(CONTROLLER_NAMES), len(model.input_names)
     n_steps = setup.commands.shape[1]
-    X = np.empty((n_x, n_steps + 1))
-    Z = np.empty((n_z, n_steps + 1))
-    U = np.empty((n_u, n_steps + 1))
-    X[:, 0], Z[:, 0] = setup.x0, setup.z0
-    buffers = _Buffers(fn, n_x, n_z, n_c, n_u, block, p, setup.settings)
-    status, message, end = "completed", "", n_steps
     n_blocks = -(-n_steps // block)
+    padded = n_blocks * block
+    # Column-major (one column per time step) flat arrays: each block reads and writes one contiguous
+    # slice of them in place, so nothing is converted or copied between the blocks.
+    flat = {"X": np.zeros(n_x * (padded + 1)), "Z": np.zeros(n_z * (padded + 1)), "U": np.zeros(n_u * (padded + 1))}
+    X, Z, U = (flat[k].reshape((-1, padded + 1), order="F") for k in ("X", "Z", "U"))
+    commands = np.empty((setup.commands.shape[0], padded), order="F")
+    commands[:, :n_steps] = setup.commands
+    commands[:, n_steps:] = setup.commands[:, -1:]
+    commands_flat = commands.reshape(-1, order="F")
+    X[:, 0], Z[:, 0] = setup.x0, setup.z0
+    buffer, trigger = fn.buffer()
+    p_arg, g_arg = np.ascontiguousarray(p, dtype=float), np.ascontiguousarray(setup.settings, dtype=float)
+    buffer.set_arg(3, memoryview(p_arg))
+    buffer.set_arg(4, memoryview(g_arg))
+    n_c = commands.shape[0]
+    status, message, end = "completed", "", n_steps
+    dt_ = opts["dt"]
     with tqdm(total=n_steps, unit="step", disable=(None if progress is None else not progress), leave=False,
               desc="simulate") as bar:
         for b in range(n_blocks):
             lo, hi = b * block, min((b + 1) * block, n_steps)
-            xb, zb, ub = buffers.run(X[:, lo], Z[:, lo], setup.commands[:, lo:hi])
+            buffer.set_arg(0, memoryview(flat["X"][n_x * lo:n_x * (lo + 1)]))
+            buffer.set_arg(1, memoryview(flat["Z"][n_z * lo:n_z * (lo + 1)]))
+            buffer.set_arg(2, memoryview(commands_flat[n_c * lo:n_c * (lo + block)]))
+            buffer.set_res(0, memoryview(flat["X"][n_x * (lo + 1):n_x * (lo + 1 + block)]))
+            buffer.set_res(1, memoryview(flat["Z"][n_z * (lo + 1):n_z * (lo + 1 + block)]))
+            buffer.set_res(2, memoryview(flat["U"][n_u * lo:n_u * (lo + block)]))
+            trigger()
             m = hi - lo
-            X[:, lo + 1:hi + 1], Z[:, lo + 1:hi + 1], U[:, lo:hi] = xb[:, :m], zb[:, :m], ub[:, :m]
             bar.update(m)
-            bad = ~np.all(np.isfinite(xb[:, :m]), axis=0) | np.any(
-                np.abs(xb[:len(model.velocity_names), :m]) > DIVERGENCE_SPEED, axis=0)
-            done = zb[CONTROLLER_NAMES.index("done"), :m] > 0.5
+            xb, zb = X[:, lo + 1:hi + 1], Z[:, lo + 1:hi + 1]
+            bad = ~np.all(np.isfinite(xb), axis=0) | np.any(np.abs(xb[:len(model.velocity_names)]) > DIVERGENCE_SPEED,
+                                                            axis=0)
+            done = zb[CONTROLLER_NAMES.index("done")] > 0.5
             if np.any(bad):
                 j = int(np.argmax(bad))
                 end = lo + j  # keep the last good state (index end); step end -> end + 1 blew up
                 state = ", ".join(f"{n}={v:.4g}" for n, v in zip(model.state_names, xb[:, j]))
-                message = (f"simulation diverged at t = {(end + 1) * opts['dt']:.4g} s: {state}; "
-                           f"results kept up to t = {end * opts['dt']:.4g} s")
+                message = (f"simulation diverged at t = {(end + 1) * dt_:.4g} s: {state}; "
+                           f"results kept up to t = {end * dt_:.4g} s")
                 status = "diverged"
                 warnings.warn(message, SimulationWarning, stacklevel=2)
                 break
             if np.any(done):
                 end = lo + int(np.argmax(done)) + 1
-                status, message = "mission complete", f"last waypoint reached at t = {end * opts['dt']:.4g} s"
+                status, message = "mission complete", f"last waypoint reached at t = {end * dt_:.4g} s"
                 break
     U[:, end] = U[:, end - 1] if end > 0 else 0.0
     keep = slice(0, end + 1)
@@ -314,39 +334,13 @@ def simulate(model, mission_or_commands=None, *, duration: float | None = None, 
             cmds[COMMAND_NAMES.index(row), :end] = Z[CONTROLLER_NAMES.index(goal), 1:end + 1]
             cmds[COMMAND_NAMES.index(row), end] = cmds[COMMAND_NAMES.index(row), end - 1]
     time = np.arange(end + 1) * opts["dt"]
-    return SimResult(time=time, states=X[:, keep].T.copy(), inputs=U[:, keep].T.copy(), commands=cmds.T.copy(),
-                     controller=Z[:, keep].T.copy(), state_names=model.state_names, input_names=model.input_names,
+    return SimResult(time=time, states=X[:, keep].T, inputs=U[:, keep].T, commands=cmds.T, controller=Z[:, keep].T,
+                     state_names=model.state_names, input_names=model.input_names,
                      command_names=COMMAND_NAMES, controller_names=CONTROLLER_NAMES, status=status, message=message,
                      warnings=setup.notes,
                      given_commands=setup.given + (("depth_cmd", "heading_cmd") if setup.n_waypoints else ()),
                      log=opts["log"],
                      metadata={"dt": opts["dt"], "vehicle": (vehicle or model.vehicle).name, "dof": model.dof})
-
-
-class _Buffers:
-    """Numpy arrays bound once to the rollout's inputs and outputs (no per-call conversion)."""
-
-    def __init__(self, fn, n_x, n_z, n_c, n_u, block, p, g):
-        self.x0, self.z0 = np.zeros(n_x), np.zeros(n_z)
-        self.c = np.zeros(n_c * block)
-        self.p, self.g = np.ascontiguousarray(p, dtype=float), np.ascontiguousarray(g, dtype=float)
-        self.X, self.Z, self.U = np.zeros(n_x * block), np.zeros(n_z * block), np.zeros(n_u * block)
-        self.shape = (n_c, block)
-        self.buffer, self.trigger = fn.buffer()
-        for i, arg in enumerate((self.x0, self.z0, self.c, self.p, self.g)):
-            self.buffer.set_arg(i, memoryview(arg))
-        for i, res in enumerate((self.X, self.Z, self.U)):
-            self.buffer.set_res(i, memoryview(res))
-        self.views = [a.reshape((-1, block), order="F") for a in (self.X, self.Z, self.U)]
-        self.c_view = self.c.reshape(self.shape, order="F")
-
-    def run(self, x0, z0, commands):
-        self.x0[:], self.z0[:] = x0, z0
-        m = commands.shape[1]
-        self.c_view[:, :m] = commands
-        self.c_view[:, m:] = commands[:, -1:]
-        self.trigger()
-        return self.views
 
 
 @dataclass
