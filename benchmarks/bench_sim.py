@@ -42,8 +42,8 @@ def main() -> None:
     model = auvsym.build_model(auvsym.load_vehicle("remus100_cavr"), dof=6)
 
     t0 = time.perf_counter()
-    rollout(model)
-    print(f"compile closed loop (once per model, cached): {time.perf_counter() - t0:.2f} s")
+    simulate(model, COMMANDS, duration=1.0, initial=INITIAL, progress=False)  # compiles (cached per model)
+    print(f"first call, including C generation and compilation: {time.perf_counter() - t0:.2f} s")
     walls = []
     for _ in range(5):
         t0 = time.perf_counter()
@@ -71,7 +71,7 @@ def main() -> None:
     x0[:, model.state_index("z")] = rng.uniform(2.0, 20.0, n)
     x0[:, model.state_index("psi")] = rng.uniform(-np.pi, np.pi, n)
     currents = np.column_stack([rng.uniform(-0.3, 0.3, n), rng.uniform(-0.3, 0.3, n), np.zeros(n)])
-    rollout(model, batch=n)  # compile + map outside the timing
+    rollout(model, block=100)  # compile outside the timing
     t0 = time.perf_counter()
     batch = simulate_batch(model, COMMANDS, duration=args.batch_seconds, initial_states=x0, currents=currents)
     wall = time.perf_counter() - t0

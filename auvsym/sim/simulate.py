@@ -353,11 +353,11 @@ class BatchResult:
 
 
 def simulate_batch(model, commands, *, duration: float, initial_states: np.ndarray, currents=None,
-                   dt: float = 0.01, autopilot=None, block: int = 1000, vehicle=None) -> BatchResult:
+                   dt: float = 0.01, autopilot=None, block: int = 100, vehicle=None) -> BatchResult:
     """Run many missions with the same commands from different initial states and constant currents.
 
-    The compiled block is mapped over the missions and evaluated on two threads; only the final states
-    are returned.
+    The compiled block (:func:`auvsym.sim.loop.rollout`) is mapped over the missions and evaluated on
+    two threads; only the final states are returned.
 
     Parameters
     ----------
@@ -369,7 +369,19 @@ def simulate_batch(model, commands, *, duration: float, initial_states: np.ndarr
     initial_states : ndarray, shape (n_missions, n_x)
     currents : ndarray, shape (n_missions, 3), optional
         Constant NED current per mission [m/s] (3DOF models: north and down used).
+    dt : float, default 0.01
+    autopilot : AutopilotConfig or dict, optional
+    block : int, default 100
+        Steps per mission per call.
+    vehicle : Vehicle, optional
+        Coefficient values (default: the model's).
+
+    Returns
+    -------
+    BatchResult
     """
+    import casadi as ca
+
     x0s = np.atleast_2d(np.asarray(initial_states, dtype=float))
     n = x0s.shape[0]
     setup = _prepare(model, as_schedules(commands), duration, dt, None, None, None,
@@ -377,21 +389,36 @@ def simulate_batch(model, commands, *, duration: float, initial_states: np.ndarr
     n_steps = setup.commands.shape[1]
     if n_steps % block:
         raise ValueError(f"batched duration must be a whole number of blocks ({block} steps of {dt} s)")
-    fn = rollout(model, 0, 0, block, True, batch=n)
-    p = model.param_values(vehicle)
     currents = np.zeros((n, 3)) if currents is None else np.asarray(currents, dtype=float)
     if currents.shape != (n, 3):
         raise ValueError(f"currents must have shape ({n}, 3), got {currents.shape}")
+    single = rollout(model, 0, 0, block, True)
+    mapped = single.map(n, "thread", 2)
+    x_in, z_in = ca.MX.sym("x0", single.size1_in(0), n), ca.MX.sym("z0", single.size1_in(1), n)
+    c_in = ca.MX.sym("C", single.size1_in(2), block * n)
+    p_in, g_in = ca.MX.sym("p", single.size1_in(3)), ca.MX.sym("g", single.size1_in(4))
+    X, Z, _ = mapped(x_in, z_in, c_in, ca.repmat(p_in, 1, n), ca.repmat(g_in, 1, n))
+    last = list(range(block - 1, block * n, block))
+    batch = ca.Function("auvsym_batch", [x_in, z_in, c_in, p_in, g_in], [X[:, last], Z[:, last]])
+    n_c = setup.commands.shape[0]
+    x = np.asfortranarray(x0s.T).reshape(-1, order="F").copy()
+    z = np.tile(setup.z0, n)
+    x_out, z_out = np.zeros_like(x), np.zeros_like(z)
+    chunk = np.zeros((n_c, block * n), order="F")
+    p = np.ascontiguousarray(model.param_values(vehicle))
+    buffer, trigger = batch.buffer()
+    for i, arg in enumerate((x, z, chunk.reshape(-1, order="F"), p, setup.settings)):
+        buffer.set_arg(i, memoryview(arg))
+    buffer.set_res(0, memoryview(x_out))
+    buffer.set_res(1, memoryview(z_out))
     ci = COMMAND_NAMES.index("current_x")
-    base = setup.commands
-    x, z = x0s.T.copy(), np.tile(setup.z0[:, None], (1, n))
+    view = chunk.reshape((n_c, block, n), order="F")  # [row, step, mission]: mission i is columns i*block...
     for b in range(n_steps // block):
-        chunk = np.tile(base[:, b * block:(b + 1) * block], (1, n))
-        chunk[ci:ci + 3] = np.repeat(currents.T, block, axis=1)
-        X, Z, _ = fn(x, z, chunk, p, setup.settings)
-        X, Z = np.asarray(X), np.asarray(Z)
-        x, z = X[:, block - 1::block], Z[:, block - 1::block]
-    diverged = ~np.all(np.isfinite(x), axis=0) | np.any(np.abs(x[:len(model.velocity_names)]) > DIVERGENCE_SPEED,
-                                                        axis=0)
-    return BatchResult(final_states=x.T, diverged=diverged, state_names=model.state_names)
-
+        view[:] = setup.commands[:, b * block:(b + 1) * block, None]
+        view[ci:ci + 3] = currents.T[:, None, :]
+        trigger()
+        x[:], z[:] = x_out, z_out
+    final = x.reshape((-1, n), order="F")
+    diverged = ~np.all(np.isfinite(final), axis=0) | np.any(
+        np.abs(final[:len(model.velocity_names)]) > DIVERGENCE_SPEED, axis=0)
+    return BatchResult(final_states=final.T.copy(), diverged=diverged, state_names=model.state_names)
