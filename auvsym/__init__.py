@@ -3,9 +3,11 @@ with cross-tunnel thrusters (REMUS 100, Taylor 2017)."""
 
 from .errors import AuvsymError, UnitError, VehicleError
 from .model import Model, ModelOptions, build_model
+from .sim import SimResult, load_mission, read_log, simulate
 from .vehicle import Entry, Vehicle, bundled_vehicles, load_vehicle
 
 __version__ = "0.1.0"
 
 __all__ = ["AuvsymError", "UnitError", "VehicleError", "Model", "ModelOptions", "build_model", "Entry",
-           "Vehicle", "bundled_vehicles", "load_vehicle", "__version__"]
+           "Vehicle", "bundled_vehicles", "load_vehicle", "SimResult", "load_mission", "read_log", "simulate",
+           "__version__"]

@@ -1,6 +1,7 @@
 """Command schedules, CSV mission logs, mission files, result export, plots and the simulate CLI."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -150,3 +151,13 @@ def test_cli_error_is_one_line(tmp_path, capsys):
     assert main(["simulate", str(path)]) == 2
     err = capsys.readouterr().err
     assert "unknown command 'rpmm'" in err and err.count("\n") == 1
+
+
+EXAMPLES = sorted((Path(__file__).parent.parent / "examples" / "missions").glob("*.toml"))
+
+
+@pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])
+def test_example_missions_run(path, capsys):
+    assert main(["simulate", str(path), "--duration", "10"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["status"] == "completed" and summary["time_s"] == 10.0 and "warnings" not in summary
