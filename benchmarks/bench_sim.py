@@ -6,7 +6,7 @@ Run: ``PYTHONPATH=. python benchmarks/bench_sim.py [--numpy-seconds S] [--missio
    autopilot and the heading autopilot: wall time of :func:`auvsym.sim.simulate` (compiled closed
    loop, compile time reported separately) and, in the same run, of the numpy reference loop
    (:func:`auvsym.sim.reference.reference_rollout`: same equations, same laws), and their ratio.
-2. N missions with random initial states and currents, batched on two threads: missions per second.
+2. N missions with random initial states and currents, batched in two processes: missions per second.
 """
 
 from __future__ import annotations
@@ -77,7 +77,7 @@ def main() -> None:
     wall = time.perf_counter() - t0
     steps_per_s = n * args.batch_seconds / 0.01 / wall
     print(f"batched: {n} missions x {args.batch_seconds:g} s in {wall:.2f} s = {n / wall:.1f} missions/s "
-          f"({steps_per_s / 1e6:.2f} M steps/s on 2 threads; {batch.diverged.sum()} diverged)")
+          f"({steps_per_s / 1e6:.2f} M steps/s in 2 processes; {batch.diverged.sum()} diverged)")
     single_steps = 1e5 / generated
     print(f"batched vs single-mission step rate: {steps_per_s / single_steps:.2f}x")
 

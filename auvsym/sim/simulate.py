@@ -353,11 +353,12 @@ class BatchResult:
 
 
 def simulate_batch(model, commands, *, duration: float, initial_states: np.ndarray, currents=None,
-                   dt: float = 0.01, autopilot=None, block: int = 100, vehicle=None) -> BatchResult:
+                   dt: float = 0.01, autopilot=None, block: int = 100, vehicle=None, workers: int = 2) -> BatchResult:
     """Run many missions with the same commands from different initial states and constant currents.
 
-    The compiled block (:func:`auvsym.sim.loop.rollout`) is mapped over the missions and evaluated on
-    two threads; only the final states are returned.
+    The compiled block (:func:`auvsym.sim.loop.rollout`) is mapped over the missions; the missions are
+    split between ``workers`` forked processes (CasADi's thread map does not run compiled externals in
+    parallel). Only the final states are returned.
 
     Parameters
     ----------
@@ -375,25 +376,57 @@ def simulate_batch(model, commands, *, duration: float, initial_states: np.ndarr
         Steps per mission per call.
     vehicle : Vehicle, optional
         Coefficient values (default: the model's).
+    workers : int, default 2
+        Processes (1: run here; more need the "fork" start method, else run here).
 
     Returns
     -------
     BatchResult
     """
-    import casadi as ca
+    import multiprocessing
 
     x0s = np.atleast_2d(np.asarray(initial_states, dtype=float))
     n = x0s.shape[0]
     setup = _prepare(model, as_schedules(commands), duration, dt, None, None, None,
                      AutopilotConfig.from_dict(autopilot) if isinstance(autopilot, dict) else autopilot, vehicle)
-    n_steps = setup.commands.shape[1]
-    if n_steps % block:
+    if setup.commands.shape[1] % block:
         raise ValueError(f"batched duration must be a whole number of blocks ({block} steps of {dt} s)")
     currents = np.zeros((n, 3)) if currents is None else np.asarray(currents, dtype=float)
     if currents.shape != (n, 3):
         raise ValueError(f"currents must have shape ({n}, 3), got {currents.shape}")
+    rollout(model, 0, 0, block, True)  # compile here, before any fork
+    job = (model, setup, x0s, currents, block, model.param_values(vehicle))
+    parts = np.array_split(np.arange(n), max(1, min(workers, n)))
+    if len(parts) > 1 and "fork" in multiprocessing.get_all_start_methods():
+        global _BATCH_JOB
+        _BATCH_JOB = job
+        try:
+            with multiprocessing.get_context("fork").Pool(len(parts)) as pool:
+                finals = pool.map(_batch_part, parts)
+        finally:
+            _BATCH_JOB = None
+    else:
+        finals = [_run_batch(*job, np.arange(n))]
+    final = np.concatenate(finals, axis=0)
+    diverged = ~np.all(np.isfinite(final), axis=1) | np.any(
+        np.abs(final[:, :len(model.velocity_names)]) > DIVERGENCE_SPEED, axis=1)
+    return BatchResult(final_states=final, diverged=diverged, state_names=model.state_names)
+
+
+_BATCH_JOB = None  # the batch a forked worker runs a part of
+
+
+def _batch_part(indices):
+    return _run_batch(*_BATCH_JOB, indices)
+
+
+def _run_batch(model, setup, x0s, currents, block, p, indices) -> np.ndarray:
+    """Final states, shape (len(indices), n_x), of missions ``indices`` run one after the other per block."""
+    import casadi as ca
+
+    n = len(indices)
     single = rollout(model, 0, 0, block, True)
-    mapped = single.map(n, "thread", 2)
+    mapped = single.map(n, "serial")
     x_in, z_in = ca.MX.sym("x0", single.size1_in(0), n), ca.MX.sym("z0", single.size1_in(1), n)
     c_in = ca.MX.sym("C", single.size1_in(2), block * n)
     p_in, g_in = ca.MX.sym("p", single.size1_in(3)), ca.MX.sym("g", single.size1_in(4))
@@ -401,24 +434,20 @@ def simulate_batch(model, commands, *, duration: float, initial_states: np.ndarr
     last = list(range(block - 1, block * n, block))
     batch = ca.Function("auvsym_batch", [x_in, z_in, c_in, p_in, g_in], [X[:, last], Z[:, last]])
     n_c = setup.commands.shape[0]
-    x = np.asfortranarray(x0s.T).reshape(-1, order="F").copy()
+    x = np.asfortranarray(x0s[indices].T).reshape(-1, order="F").copy()
     z = np.tile(setup.z0, n)
     x_out, z_out = np.zeros_like(x), np.zeros_like(z)
     chunk = np.zeros((n_c, block * n), order="F")
-    p = np.ascontiguousarray(model.param_values(vehicle))
     buffer, trigger = batch.buffer()
-    for i, arg in enumerate((x, z, chunk.reshape(-1, order="F"), p, setup.settings)):
+    for i, arg in enumerate((x, z, chunk.reshape(-1, order="F"), np.ascontiguousarray(p), setup.settings)):
         buffer.set_arg(i, memoryview(arg))
     buffer.set_res(0, memoryview(x_out))
     buffer.set_res(1, memoryview(z_out))
     ci = COMMAND_NAMES.index("current_x")
     view = chunk.reshape((n_c, block, n), order="F")  # [row, step, mission]: mission i is columns i*block...
-    for b in range(n_steps // block):
+    for b in range(setup.commands.shape[1] // block):
         view[:] = setup.commands[:, b * block:(b + 1) * block, None]
-        view[ci:ci + 3] = currents.T[:, None, :]
+        view[ci:ci + 3] = currents[indices].T[:, None, :]
         trigger()
         x[:], z[:] = x_out, z_out
-    final = x.reshape((-1, n), order="F")
-    diverged = ~np.all(np.isfinite(final), axis=0) | np.any(
-        np.abs(final[:len(model.velocity_names)]) > DIVERGENCE_SPEED, axis=0)
-    return BatchResult(final_states=final.T.copy(), diverged=diverged, state_names=model.state_names)
+    return x.reshape((-1, n), order="F").T.copy()
