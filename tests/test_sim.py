@@ -269,3 +269,20 @@ def test_conflicting_commands_are_rejected(model6):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         simulate(model6, {"rpm": 100.0}, duration=0.5)
+
+
+def test_speed_autopilot_reaches_commanded_speed(model6, neutral, capsys):
+    result = simulate(model6, {"speed_cmd": [(0.0, 1.2), (60.0, 0.8)]}, duration=120.0, vehicle=neutral, progress=True)
+    at = {60.0: 1.2, 120.0: 0.8}
+    for t, speed in at.items():
+        assert result["u"][result.time <= t][-1] == pytest.approx(speed, rel=2e-3)
+    # The integral is only a trim on the force-balance feed-forward: RPM close to u sqrt(-X_u|u| / c_prop).
+    feed_forward = 0.8 * math.sqrt(-neutral["Xuu"] / neutral["c_prop"])
+    assert result["n_prop"][-1] == pytest.approx(feed_forward, rel=2e-3)
+    with pytest.raises(ValueError, match="conflicts with the speed autopilot"):
+        simulate(model6, {"speed_cmd": 1.0, "rpm": 1000.0}, duration=1.0)
+
+
+def test_3dof_rejects_east_current(model3):
+    with pytest.raises(ValueError, match="no east current"):
+        simulate(model3, {}, duration=1.0, current=Current.constant(east=0.1))

@@ -67,8 +67,8 @@ class AutopilotConfig:
     hctt_Kp: float = 20000.0  #: RPM/rad (engineering estimate)
     hctt_Ki: float = 100.0  #: RPM/(rad s)
     hctt_Kd: float = 40000.0  #: RPM s/rad
-    speed_Kp: float = 500.0  #: RPM/(m/s) (engineering estimate)
-    speed_Ki: float = 50.0  #: RPM/m
+    speed_Kp: float = 2000.0  #: RPM/(m/s) (engineering estimate)
+    speed_Ki: float = 400.0  #: RPM/m
     ctt_full_speed: float = 0.6  #: m/s: at or below, CTTs carry their full share (combined forms)
     ctt_off_speed: float = 1.2  #: m/s: at or above, CTTs are off (combined forms)
     depth_rate: float = 10.0  #: Hz

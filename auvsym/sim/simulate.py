@@ -127,7 +127,8 @@ def _prepare(model, commands, duration, dt, initial, current, waypoints, autopil
             given.add(row)
     current = current or Current()
     grid[COMMAND_NAMES.index("current_x"):] = current.time_part(t).T
-    if "current_y" not in model.input_names and np.any(grid[COMMAND_NAMES.index("current_y")] != 0):
+    east_profile = current.profile is not None and np.any(current.profile[:, 1] != 0)
+    if "current_y" not in model.input_names and (np.any(grid[COMMAND_NAMES.index("current_y")] != 0) or east_profile):
         raise ValueError("a 3DOF model has no east current; give only north and down components")
 
     cfg = (autopilot or AutopilotConfig()).resolved(vehicle)
