@@ -72,8 +72,8 @@ class SimResult:
         return ("time", *self.state_names, *self.input_names, *(f"cmd_{n}" for n in self.command_names), *derived)
 
     def __getitem__(self, name: str) -> np.ndarray:
-        """A column by name: time, a state, an input, ``cmd_<command>``, or depth, pitch_deg, heading_deg,
-        roll_deg, speed (speed = norm of the body velocity over ground [m/s])."""
+        """A column by name: time, a state, an input, ``cmd_<command>``, or depth, pitch_deg, heading_deg
+        (continuous, not wrapped), roll_deg, speed (through the water [m/s], as an ADCP measures it)."""
         if name == "time":
             return self.time
         if name in self.state_names:
@@ -87,9 +87,26 @@ class SimResult:
             value = self[derived[name]]
             return value if name == "depth" else np.degrees(value)
         if name == "speed":
-            velocity = [self[n] for n in ("u", "v", "w") if n in self.state_names]
-            return np.sqrt(np.sum(np.square(velocity), axis=0))
+            return np.linalg.norm(self.water_velocity(), axis=0)
         raise KeyError(f"no result column {name!r}; columns: {', '.join(self.columns)}")
+
+    def water_velocity(self) -> np.ndarray:
+        """Body-frame velocity relative to the water, shape (3 or 2, n) [m/s]: (u, v, w) or (u, w) minus the
+        current rotated into the body frame (the velocity the hydrodynamics see)."""
+        zero = np.zeros_like(self.time)
+        get = {n: (self[n] if n in self.state_names or n in self.input_names else zero)
+               for n in ("u", "v", "w", "phi", "theta", "psi", "current_x", "current_y", "current_z")}
+        c = np.array([get["current_x"], get["current_y"], get["current_z"]])
+        cf, sf = np.cos(get["phi"]), np.sin(get["phi"])
+        ct, st = np.cos(get["theta"]), np.sin(get["theta"])
+        cp, sp = np.cos(get["psi"]), np.sin(get["psi"])
+        # Rows of R^T (NED -> body) for zyx Euler angles (Fossen 2011 eq. 2.18).
+        rows = [(ct * cp, ct * sp, -st),
+                (sf * st * cp - cf * sp, sf * st * sp + cf * cp, sf * ct),
+                (cf * st * cp + sf * sp, cf * st * sp - sf * cp, cf * ct)]
+        body = [sum(r[i] * c[i] for i in range(3)) for r in rows]
+        relative = np.array([get["u"] - body[0], get["v"] - body[1], get["w"] - body[2]])
+        return relative if "v" in self.state_names else relative[[0, 2]]
 
     def __len__(self) -> int:
         return self.time.size
