@@ -283,11 +283,11 @@ def simulate(model, mission_or_commands=None, *, duration: float | None = None, 
     padded = n_blocks * block
     # Column-major (one column per time step) flat arrays: each block reads and writes one contiguous
     # slice of them in place, so nothing is converted or copied between the blocks.
-    flat = {"X": np.zeros(n_x * (padded + 1)), "Z": np.zeros(n_z * (padded + 1)), "U": np.zeros(n_u * (padded + 1))}
+    flat = {"X": np.empty(n_x * (padded + 1)), "Z": np.empty(n_z * (padded + 1)), "U": np.empty(n_u * (padded + 1))}
     X, Z, U = (flat[k].reshape((-1, padded + 1), order="F") for k in ("X", "Z", "U"))
-    commands = np.empty((setup.commands.shape[0], padded), order="F")
+    commands = np.empty((setup.commands.shape[0], padded + 1), order="F")
     commands[:, :n_steps] = setup.commands
-    commands[:, n_steps:] = setup.commands[:, -1:]
+    commands[:, n_steps:] = setup.commands[:, -1:]  # padding, and the row held at the final time
     commands_flat = commands.reshape(-1, order="F")
     X[:, 0], Z[:, 0] = setup.x0, setup.z0
     buffer, trigger = fn.buffer()
@@ -329,7 +329,7 @@ def simulate(model, mission_or_commands=None, *, duration: float | None = None, 
                 break
     U[:, end] = U[:, end - 1] if end > 0 else 0.0
     keep = slice(0, end + 1)
-    cmds = np.concatenate([setup.commands, setup.commands[:, -1:]], axis=1)[:, keep]
+    cmds = commands[:, keep]
     if setup.n_waypoints and end > 0:  # guidance set the goals: record those instead of the (absent) commands
         for row, goal in (("depth_cmd", "goal_depth"), ("heading_cmd", "goal_heading")):
             cmds[COMMAND_NAMES.index(row), :end] = Z[CONTROLLER_NAMES.index(goal), 1:end + 1]
