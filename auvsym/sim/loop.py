@@ -170,8 +170,7 @@ def closed_loop_step(model, n_waypoints: int = 0, n_profile: int = 0) -> ca.Func
     def pick(flag, held, direct, low, high):
         return ca.if_else(G[flag] > 0.5, held, _clip(direct, low, high))
 
-    fins_on = ca.SX(0) + (fin_law > 0.5)
-    vctt_on = G["vctt_law"] > 0.5
+    fins_on, vctt_on = fin_law > 0.5, G["vctt_law"] > 0.5
     act = {
         "n_prop": pick("speed_on", held_prop, C["n_prop"], G["prop_min"], G["prop_max"]),
         "delta_s": ca.if_else(fins_on, held_ds, _clip(C["delta_s"], -G["stern_max"], G["stern_max"])),

@@ -105,8 +105,8 @@ def _prepare(model, commands, duration, dt, initial, current, waypoints, autopil
     for channel, schedule in schedules.items():
         rows = CHANNEL_ROWS[channel]
         for row in rows:
-            target = "delta_r" if row == "heading_cmd" else row
-            if row not in ("depth_cmd", "speed_cmd") and target not in model.input_names and row != "n_prop":
+            target = "delta_r" if row == "heading_cmd" else row  # depth and speed act through other inputs
+            if row not in ("depth_cmd", "speed_cmd") and target not in model.input_names:
                 raise ValueError(f"command {channel!r} drives {target}, which this {model.dof}DOF model does not have")
         values = channel_si(channel, schedule.sample(t))
         for row in rows:
