@@ -286,3 +286,31 @@ def test_speed_autopilot_reaches_commanded_speed(model6, neutral, capsys):
 def test_3dof_rejects_east_current(model3):
     with pytest.raises(ValueError, match="no east current"):
         simulate(model3, {}, duration=1.0, current=Current.constant(east=0.1))
+
+
+def test_python_controller_callback_matches_generated_autopilot(finmodel):
+    # The same dive-fin PID written in Python (sampled at 10 Hz, held) reproduces the generated one
+    # while its output stays unsaturated (the generated law's anti-windup never acts then).
+    vehicle = finmodel.vehicle
+    kp, ki, kd = vehicle["dive_Kp"], vehicle["dive_Ki"], vehicle["dive_Kd"]
+    state = {"integral": 0.0}
+
+    def fin_pid(t, x):
+        error = 5.2 - x["z"]
+        z_rate = -x["u"] * math.sin(x["theta"]) + x["w"] * math.cos(x["theta"])  # roll locked
+        out = kp * error + ki * state["integral"] + kd * -z_rate
+        state["integral"] += error * 0.1
+        return {"delta_s": out, "n_prop": 1200.0}
+
+    initial = {"speed": 1.2, "depth": 5.0}
+    python = simulate(finmodel, {}, duration=20.0, initial=initial, controller=fin_pid)
+    generated = simulate(finmodel, {"rpm": 1200.0, "depth_cmd": 5.2}, duration=20.0, initial=initial,
+                         autopilot=AutopilotConfig(depth_control="fins"))
+    assert np.max(np.abs(generated["delta_s"])) < vehicle["stern_max"]
+    np.testing.assert_allclose(python.states, generated.states, atol=1e-9)
+    assert "delta_s" in python.given_commands
+    with pytest.raises(ValueError, match="not an actuator"):
+        simulate(finmodel, {}, duration=1.0, controller=lambda t, x: {"thrust": 1.0})
+    with pytest.raises(ValueError, match="an autopilot drives"):
+        simulate(finmodel, {"depth_cmd": 3.0}, duration=1.0, controller=lambda t, x: {"delta_s": 0.0},
+                 autopilot=AutopilotConfig(depth_control="fins"))

@@ -227,7 +227,8 @@ def _resolve(model, mission_or_commands, kw):
 def simulate(model, mission_or_commands=None, *, duration: float | None = None, dt: float | None = None,
              initial: dict | None = None, current: Current | None = None, waypoints=None,
              autopilot: AutopilotConfig | dict | None = None, log: Log | None = None, vehicle=None,
-             compiled: bool = True, block: int = 5000, progress: bool | None = None) -> SimResult:
+             compiled: bool = True, block: int = 5000, progress: bool | None = None, controller=None,
+             controller_rate: float = 10.0) -> SimResult:
     """Simulate ``model`` in closed loop at a fixed step (RK4), controllers at their own rates.
 
     Parameters
@@ -264,6 +265,13 @@ def simulate(model, mission_or_commands=None, *, duration: float | None = None, 
         Steps per call of the compiled rollout (progress and divergence checks between blocks).
     progress : bool, optional
         Show a progress bar (default: on a terminal).
+    controller : callable, optional
+        A user-written controller in Python, ``controller(t, state) -> {actuator: value}``: ``t`` [s],
+        ``state`` a dict by state name (SI), the result actuator inputs by model input name (SI: RPM,
+        rad), held until the next sample and saturated like direct commands. Slower than the
+        generated autopilots (one Python call per sample); it cannot drive an actuator an autopilot drives.
+    controller_rate : float, default 10
+        Sample rate of ``controller`` [Hz]; ``1 / (controller_rate dt)`` must be a whole number.
 
     Returns
     -------
@@ -276,6 +284,9 @@ def simulate(model, mission_or_commands=None, *, duration: float | None = None, 
     setup = _prepare(model, opts["commands"], opts["duration"], opts["dt"], opts["initial"], opts["current"],
                      opts["waypoints"], opts["autopilot"], vehicle)
     p = model.param_values(vehicle)
+    if controller is not None:
+        block = _controller_period(controller_rate, opts["dt"])
+        driven = _autopilot_rows(setup.settings)
     fn = rollout(model, setup.n_waypoints, setup.n_profile, block, compiled)
     n_x, n_z, n_u = len(model.state_names), len(CONTROLLER_NAMES), len(model.input_names)
     n_steps = setup.commands.shape[1]
@@ -301,6 +312,9 @@ def simulate(model, mission_or_commands=None, *, duration: float | None = None, 
               desc="simulate") as bar:
         for b in range(n_blocks):
             lo, hi = b * block, min((b + 1) * block, n_steps)
+            if controller is not None:
+                _apply_controller(controller, model, lo * dt_, X[:, lo], commands[:, lo:lo + block], driven,
+                                  setup)
             buffer.set_arg(0, memoryview(flat["X"][n_x * lo:n_x * (lo + 1)]))
             buffer.set_arg(1, memoryview(flat["Z"][n_z * lo:n_z * (lo + 1)]))
             buffer.set_arg(2, memoryview(commands_flat[n_c * lo:n_c * (lo + block)]))
@@ -415,6 +429,40 @@ def simulate_batch(model, commands, *, duration: float, initial_states: np.ndarr
 
 
 _BATCH_JOB = None  # the batch a forked worker runs a part of
+
+
+def _controller_period(rate: float, dt: float) -> int:
+    k = 1.0 / (rate * dt) if rate > 0 else 0.0
+    if abs(k - round(k)) > 1e-6 or round(k) < 1:
+        raise ValueError(f"controller_rate = {rate} Hz is not dt = {dt} s times a whole number of steps")
+    return int(round(k))
+
+
+def _autopilot_rows(settings) -> set:
+    """Command rows whose actuator an autopilot drives in this run (settings vector ``g``)."""
+    from .loop import SETTING_NAMES
+
+    g = dict(zip(SETTING_NAMES, settings))
+    flags = {"delta_s": "fin_law", "n_vctt_fwd": "vctt_law", "n_vctt_aft": "vctt_law", "delta_r": "rudder_on",
+             "n_hctt_fwd": "hctt_on", "n_hctt_aft": "hctt_on", "n_prop": "speed_on"}
+    return {row for row, flag in flags.items() if g[flag] > 0.5}
+
+
+def _apply_controller(controller, model, t, x, columns, driven, setup) -> None:
+    """Call a Python controller at time ``t`` and hold its outputs in the command ``columns`` (in place)."""
+    outputs = controller(t, dict(zip(model.state_names, map(float, x))))
+    for name, value in dict(outputs or {}).items():
+        if name not in model.actuator_names:
+            raise ValueError(f"controller returned {name!r}, not an actuator of this model; actuators: "
+                             f"{', '.join(model.actuator_names)}")
+        if name in driven:
+            raise ValueError(f"controller returned {name!r}, which an autopilot drives in this run")
+        value = float(value)
+        if not np.isfinite(value):
+            raise ValueError(f"controller returned {name} = {value} at t = {t:g} s")
+        columns[COMMAND_NAMES.index(name)] = value
+        if name not in setup.given:
+            setup.given = tuple(sorted({*setup.given, name}))
 
 
 def _batch_part(indices):
