@@ -21,6 +21,11 @@ further into saturation):
 * Speed autopilot: ``n = n_ff(u_d) + K_P e_u + K_I int e_u`` with the force-balance feed-forward
   ``n_ff = u_d sqrt(-X_u|u| / c_prop)`` (seed eq. 2.7 against surge drag).
 
+Caution (measured, see tests): on the bundled CAVR tables with the seed's M_PB = 50 pitch righting
+the dive fins cannot pitch the vehicle enough for the hull to dive, and their direct lift wins:
+positive delta_s makes the vehicle *rise* at 1.5 m/s, so the fin and combined controllers fail at
+speed there. With ``pitch_righting="w_plus_b"`` (or "uncorrected") the fins dive the vehicle.
+
 Heading, HCTT and speed gains are not in the seed; the defaults below are engineering estimates,
 documented as such, and every gain can be overridden.
 """
