@@ -1,0 +1,114 @@
+"""Open-loop rollouts of a Model on logged inputs (RK4 per sample interval, zero-order hold), in CasADi.
+
+Used to predict a log for validation, to make synthetic missions for tests and benchmarks, and by
+the single-shooting baseline. One CasADi call per rollout (``mapaccum``), no Python loop per step.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from ..codegen.translate import CasadiModel
+from ..model import Model
+from .log import MissionLog
+
+__all__ = ["rk4_step", "input_matrix", "initial_state", "rollout", "simulate_log"]
+
+
+_CACHE: dict = {}
+_CACHE_SIZE = 16
+
+
+def _cached(kind: str, model: Model, *args):
+    """Memoise CasADi Functions per model object (Models hold a Vehicle mapping, so they are not hashable)."""
+    key = (kind, id(model), *args)
+    if key not in _CACHE or _CACHE[key][0] is not model:
+        if len(_CACHE) >= _CACHE_SIZE:
+            _CACHE.pop(next(iter(_CACHE)))
+        builder = {"step": _build_rk4_step, "rollout": _build_rollout}[kind]
+        _CACHE[key] = (model, builder(model, *args))
+    return _CACHE[key][1]
+
+
+def rk4_step(model: Model) -> ca.Function:
+    """``step(x, u, h, p) -> x_next``: one classical RK4 step of length h [s] with u held constant."""
+    return _cached("step", model)
+
+
+def _build_rk4_step(model: Model) -> ca.Function:
+    cm = CasadiModel(model)
+    ode = ca.Function("ode", [cm.x, cm.u, cm.p], [cm.xdot])
+    x, u, p = cm.x, cm.u, cm.p
+    h = ca.SX.sym("h")
+    k1 = ode(x, u, p)
+    k2 = ode(x + h / 2 * k1, u, p)
+    k3 = ode(x + h / 2 * k2, u, p)
+    k4 = ode(x + h * k3, u, p)
+    return ca.Function("rk4_step", [x, u, h, p], [x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)],
+                       ["x", "u", "h", "p"], ["x_next"])
+
+
+def input_matrix(model: Model, log: MissionLog) -> np.ndarray:
+    """Model inputs at each sample, shape (n_u, n): logged actuator commands, zero where not logged.
+
+    Raises
+    ------
+    ValueError
+        If the log commands an actuator the model does not have (e.g. the rudder in 3DOF).
+    """
+    out = np.zeros((len(model.input_names), len(log)))
+    for name, values in log.actuators.items():
+        if name in model.input_names:
+            out[model.input_index(name)] = values
+        elif np.any(values != 0):
+            raise ValueError(f"{log.source}: the log commands {name}, which the {model.dof}DOF model has no "
+                             f"input for (inputs: {', '.join(model.input_names)}); use dof=6")
+    return out
+
+
+def initial_state(model: Model, log: MissionLog, index: int = 0) -> np.ndarray:
+    """State at sample ``index`` from the measured track; unmeasured states are zero, shape (n_x,)."""
+    x0 = np.zeros(len(model.state_names))
+    for name, values in log.track.items():
+        if name in model.state_names:
+            x0[model.state_index(name)] = values[index]
+    return x0
+
+
+def _build_rollout(model: Model, steps: int) -> ca.Function:
+    return rk4_step(model).mapaccum("rollout", steps)
+
+
+def rollout(model: Model, x0, inputs, time, p) -> np.ndarray:
+    """States at every sample time, starting from ``x0`` at ``time[0]``.
+
+    Parameters
+    ----------
+    model : Model
+    x0 : array_like, shape (n_x,)
+    inputs : array_like, shape (n_u, n)
+        Inputs at each sample, held until the next sample.
+    time : array_like, shape (n,)
+        Sample times [s], strictly increasing.
+    p : array_like, shape (n_p,)
+        Parameters in ``model.param_names`` order.
+
+    Returns
+    -------
+    ndarray, shape (n_x, n)
+    """
+    time = np.asarray(time, dtype=float)
+    steps = len(time) - 1
+    inputs = np.asarray(inputs, dtype=float)
+    p = np.asarray(p, dtype=float).reshape(-1, 1)
+    fn = _cached("rollout", model, steps)
+    states = fn(np.asarray(x0, dtype=float), inputs[:, :-1], np.diff(time).reshape(1, -1), np.repeat(p, steps, axis=1))
+    return np.hstack([np.asarray(x0, dtype=float).reshape(-1, 1), np.asarray(states)])
+
+
+def simulate_log(model: Model, log: MissionLog, p=None, x0=None) -> np.ndarray:
+    """Roll ``model`` out on the log's commands from its first measured state (or ``x0``), shape (n_x, n)."""
+    p = model.param_values() if p is None else p
+    x0 = initial_state(model, log) if x0 is None else x0
+    return rollout(model, x0, input_matrix(model, log), log.time, p)
