@@ -27,6 +27,7 @@ import scipy.sparse as sps
 import scipy.sparse.linalg as spla
 from scipy import stats
 
+from ..codegen import compile_function
 from ..model import Model, build_model
 from ..schema import schema
 from ..vehicle import Vehicle
@@ -265,38 +266,43 @@ def _default_dof(vehicle: Vehicle, log: MissionLog, names) -> int:
 
 
 class _Problem:
-    """The multiple-shooting NLP of one log, with the pieces the covariance analysis needs."""
+    """The multiple-shooting least-squares problem of one log, solved by constrained Gauss-Newton.
+
+    Decision variables are the node states (n_x x intervals, column-major) then the scaled
+    coefficients theta = value / |table value|. One compiled CasADi call propagates every interval
+    with its forward sensitivities, giving the residuals r, their Jacobian J, the continuity defects
+    g and their Jacobian G; each iteration solves the sparse KKT system of
+    min |r + J d|^2 s.t. g + G d = 0 (Bock 1983) and backtracks on an exact-penalty merit function.
+    """
 
     def __init__(self, model, vehicle, log, names, channels, noise, interval, prior, bounds):
         self.model, self.log, self.names, self.channels, self.noise = model, log, names, channels, noise
         nx = len(model.state_names)
         n = len(log)
+        if n < 3:
+            raise ValueError(f"{log.source}: need at least 3 samples, got {n}")
         dt = float(np.median(np.diff(log.time)))
         steps = max(1, int(round(interval / dt)))
         intervals = max(1, math.ceil((n - 1) / steps))
-        if n < 3:
-            raise ValueError(f"{log.source}: need at least 3 samples, got {n}")
-        self.steps, self.intervals = steps, intervals
+        self.nx, self.k, self.steps, self.intervals = nx, len(names), steps, intervals
         # Pad the last interval with zero-length steps (RK4 with h = 0 is the identity) and zero weight.
         padded = intervals * steps + 1
-        inputs = np.zeros((len(model.input_names), padded))
-        inputs[:, :n] = input_matrix(model, log)
-        h = np.zeros(padded - 1)
-        h[: n - 1] = np.diff(log.time)
-        measured = np.zeros((len(channels), padded))
-        weight = np.zeros((len(channels), padded))
+        self.inputs = np.zeros((len(model.input_names), padded))
+        self.inputs[:, :n] = input_matrix(model, log)
+        self.h = np.zeros((1, padded - 1))
+        self.h[0, : n - 1] = np.diff(log.time)
+        self.measured = np.zeros((len(channels), padded))
+        self.weight = np.zeros((len(channels), padded))
         for c, name in enumerate(channels):
-            measured[c, :n] = log.track[name]
-            weight[c, :n] = 1.0 / noise[name]
-        rows = [model.state_index(c) for c in channels]
+            self.measured[c, :n] = log.track[name]
+            self.weight[c, :n] = 1.0 / noise[name]
+        self.rows = np.array([model.state_index(c) for c in channels])
 
-        p0 = model.param_values(vehicle)
-        self.p0 = p0
-        self.index = [model.param_index(k) for k in names]
-        self.prior_values = p0[self.index]
+        self.p0 = model.param_values(vehicle)
+        self.index = [model.param_index(key) for key in names]
+        self.prior_values = self.p0[self.index]
         self.scale = np.where(self.prior_values != 0, np.abs(self.prior_values), 1.0)
-        confidences = [vehicle.entries[k].confidence for k in names]
-        self.prior_std = np.array([PRIOR_RELATIVE_STD[c] for c in confidences])
+        self.prior_std = np.array([PRIOR_RELATIVE_STD[vehicle.entries[key].confidence] for key in names])
         self.prior = prior
         lower, upper = [], []
         for i, key in enumerate(names):
@@ -306,86 +312,155 @@ class _Problem:
             lower.append(lo / self.scale[i])
             upper.append(hi / self.scale[i])
         self.theta_bounds = (np.array(lower), np.array(upper))
+        self.propagate = _sensitivity_rollout(model, tuple(self.index), tuple(self.scale), steps, intervals)
 
-        # Symbolic interval: node state, the interval's inputs and steps, scaled coefficients -> states at samples.
-        step = rk4_step(model)
-        x0 = ca.SX.sym("x0", nx)
-        u_k = ca.SX.sym("u", len(model.input_names), steps)
-        h_k = ca.SX.sym("h", 1, steps)
-        theta = ca.SX.sym("theta", len(names))
-        p_fixed = ca.SX.sym("p_fixed", len(p0))
-        p = ca.SX(p_fixed)
-        for i, j in enumerate(self.index):
-            p[j] = theta[i] * self.scale[i]
-        x, trajectory = x0, []
-        for j in range(steps):
-            x = step(x, u_k[:, j], h_k[j], p)
-            trajectory.append(x)
-        trajectory = ca.horzcat(*trajectory)
-        shoot = ca.Function("shoot", [x0, u_k, h_k, theta, p_fixed], [trajectory])
-
-        nodes = ca.MX.sym("nodes", nx, intervals)
-        th = ca.MX.sym("theta", len(names))
-        # Interval k uses the columns k*steps ... k*steps + steps - 1: the map's horizontal blocks.
-        mapped = shoot.map(intervals)
-        predicted = mapped(nodes, inputs[:, :-1], h.reshape(1, -1), th, ca.repmat(ca.DM(p0), 1, intervals))  # nx x (intervals*steps)
-        ends = predicted[:, steps - 1::steps]
-        continuity = ends[:, : intervals - 1] - nodes[:, 1:]
-        states = ca.horzcat(nodes[:, 0], predicted)  # nx x padded, one column per (padded) sample
-        residual = (states[rows, :] - measured) * weight
-        residuals = [ca.vec(residual)]
-        if prior:
-            residuals.append((th - self.prior_values / self.scale) / self.prior_std)
-        self.n_measurements = int((weight > 0).sum())
-        self.w = ca.veccat(nodes, th)
-        self.r = ca.vertcat(*residuals)
-        self.g = ca.vec(continuity)
-        self.residual_channels = residual
-
-        # Initial guess: measured states at the nodes, zero elsewhere; bounds fix inert and free offsets.
+        # Initial guess: measured states at the nodes, zero elsewhere. Inert states and the free offsets
+        # of unmeasured positions (which act on nothing) are fixed.
         guess = np.zeros((nx, intervals))
-        lb = np.full((nx, intervals), -np.inf)
-        ub = np.full((nx, intervals), np.inf)
-        node_samples = np.minimum(np.arange(intervals) * steps, n - 1)
-        for c, name in enumerate(channels):
+        fixed = np.zeros((nx, intervals), dtype=bool)
+        node_samples = np.arange(intervals) * steps
+        for name in channels:
             guess[model.state_index(name)] = log.track[name][node_samples]
         for name in model.inert_states:
-            lb[model.state_index(name)] = ub[model.state_index(name)] = 0.0
+            fixed[model.state_index(name)] = True
         for name in _FREE_OFFSET_STATES:
             if name in model.state_names and name not in channels:
-                lb[model.state_index(name), 0] = ub[model.state_index(name), 0] = 0.0
+                fixed[model.state_index(name), 0] = True
         self.w0 = np.concatenate([guess.ravel(order="F"), self.prior_values / self.scale])
-        self.lbw = np.concatenate([lb.ravel(order="F"), self.theta_bounds[0]])
-        self.ubw = np.concatenate([ub.ravel(order="F"), self.theta_bounds[1]])
+        self.free = np.concatenate([~fixed.ravel(order="F"), np.ones(self.k, dtype=bool)])
+        self.n_measurements = int((self.weight > 0).sum())
+        self._structure()
+
+    def _structure(self):
+        """Row and column indices of the nonzeros of J and G (fixed for the problem)."""
+        nx, k, steps, N = self.nx, self.k, self.steps, self.intervals
+        nc = len(self.channels)
+        theta0 = nx * N
+        # J rows: sample s, channel c -> s * nc + c; sample 0 is node 0 itself.
+        samples = np.arange(1, N * steps + 1)
+        node_of = (samples - 1) // steps
+        row = samples[:, None] * nc + np.arange(nc)[None, :]  # (S, nc)
+        self.j_rows_x = np.broadcast_to(row[:, :, None], (len(samples), nc, nx))
+        self.j_cols_x = np.broadcast_to(node_of[:, None, None] * nx + np.arange(nx)[None, None, :], self.j_rows_x.shape)
+        self.j_rows_t = np.broadcast_to(row[:, :, None], (len(samples), nc, k))
+        self.j_cols_t = np.broadcast_to(theta0 + np.arange(k)[None, None, :], self.j_rows_t.shape)
+        self.n_rows = (N * steps + 1) * nc + (k if self.prior else 0)
+        ends = np.arange(N - 1)
+        g_row = ends[:, None] * nx + np.arange(nx)[None, :]  # (N-1, nx)
+        self.g_rows_x = np.broadcast_to(g_row[:, :, None], (N - 1, nx, nx))
+        self.g_cols_x = np.broadcast_to(ends[:, None, None] * nx + np.arange(nx)[None, None, :], self.g_rows_x.shape)
+        self.g_rows_t = np.broadcast_to(g_row[:, :, None], (N - 1, nx, k))
+        self.g_cols_t = np.broadcast_to(theta0 + np.arange(k)[None, None, :], self.g_rows_t.shape)
+
+    def evaluate(self, w: np.ndarray, jacobians: bool = True):
+        """Residuals r, continuity defects g and (optionally) their sparse Jacobians J, G at ``w``."""
+        nx, k, steps, N = self.nx, self.k, self.steps, self.intervals
+        nodes = w[: nx * N].reshape(nx, N, order="F")
+        theta = w[nx * N:]
+        states, sens = self.propagate(nodes, self.inputs[:, :-1], self.h, theta, self.p0)
+        states = np.asarray(states)  # nx x (N*steps)
+        # Columns come in blocks of nx + k per sample: d state / d [own node, theta].
+        sens = np.asarray(sens).reshape(nx, nx + k, N * steps, order="F").transpose(0, 2, 1)
+        all_states = np.hstack([nodes[:, :1], states])
+        wc = self.weight
+        per_channel = (all_states[self.rows] - self.measured) * wc
+        r = per_channel.ravel(order="F")
+        if self.prior:
+            r = np.concatenate([r, (theta - self.prior_values / self.scale) / self.prior_std])
+        end_cols = np.arange(1, N) * steps - 1
+        g = (states[:, end_cols] - nodes[:, 1:]).ravel(order="F")
+        if not jacobians:
+            return r, g, per_channel
+        nc = len(self.channels)
+        w_s = wc[:, 1:].T[:, :, None]  # (S, nc, 1)
+        s_meas = np.transpose(sens[self.rows], (1, 0, 2))  # (S, nc, nx + k)
+        blocks = s_meas * w_s
+        rows = [np.arange(nc), self.j_rows_x.ravel(), self.j_rows_t.ravel()]
+        cols = [self.rows, self.j_cols_x.ravel(), self.j_cols_t.ravel()]
+        vals = [wc[:, 0], blocks[:, :, :nx].ravel(), blocks[:, :, nx:].ravel()]
+        if self.prior:
+            rows.append(self.n_rows - k + np.arange(k))
+            cols.append(nx * N + np.arange(k))
+            vals.append(1.0 / self.prior_std)
+        J = sps.csc_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                           shape=(self.n_rows, nx * N + k))
+        s_end = np.transpose(sens[:, end_cols], (1, 0, 2))  # (N-1, nx, nx + k)
+        g_rows = [self.g_rows_x.ravel(), self.g_rows_t.ravel(), np.arange(nx * (N - 1))]
+        g_cols = [self.g_cols_x.ravel(), self.g_cols_t.ravel(), nx + np.arange(nx * (N - 1))]
+        g_vals = [s_end[:, :, :nx].ravel(), s_end[:, :, nx:].ravel(), -np.ones(nx * (N - 1))]
+        G = sps.csc_matrix((np.concatenate(g_vals), (np.concatenate(g_rows), np.concatenate(g_cols))),
+                           shape=(nx * (N - 1), nx * N + k))
+        return r, g, per_channel, J, G
+
+    def _kkt_step(self, r, g, J, G, free):
+        """Gauss-Newton step on the free variables: min |r + J d|^2 s.t. g + G d = 0."""
+        Jf, Gf = J[:, free], G[:, free]
+        hessian = (Jf.T @ Jf).tocsc()
+        # A tiny Levenberg term keeps the KKT matrix regular for directions no residual sees.
+        hessian = hessian + sps.diags(1e-10 * (hessian.diagonal() + 1.0))
+        kkt = sps.bmat([[hessian, Gf.T], [Gf, None]], format="csc")
+        rhs = np.concatenate([-(Jf.T @ r), -g])
+        solution = spla.splu(kkt).solve(rhs)
+        step = np.zeros(J.shape[1])
+        step[free] = solution[: int(free.sum())]
+        return step, solution[int(free.sum()):]
 
     def solve(self, max_iter: int, verbose: bool) -> dict:
-        nlp = {"x": self.w, "f": 0.5 * ca.sumsqr(self.r), "g": self.g}
-        options = {"ipopt.max_iter": max_iter, "ipopt.tol": 1e-8, "print_time": False,
-                   "ipopt.print_level": 5 if verbose else 0, "ipopt.sb": "yes"}
-        solver = ca.nlpsol("identify", "ipopt", nlp, options)
-        result = solver(x0=self.w0, lbx=self.lbw, ubx=self.ubw, lbg=0, ubg=0)
-        stats_ = solver.stats()
-        return {"w": np.asarray(result["x"]).ravel(), "success": bool(stats_["success"]),
-                "iterations": int(stats_["iter_count"])}
+        w = self.w0.copy()
+        lo, hi = self.theta_bounds
+        k = self.k
+        r, g, _, J, G = self.evaluate(w)
+        penalty = 1.0
+        success = False
+        iteration = 0
+        for iteration in range(1, max_iter + 1):
+            free = self.free.copy()
+            theta = w[-k:]
+            # Active set on the coefficient bounds: fix those at a bound that the step pushes outward.
+            for _ in range(k + 1):
+                step, multipliers = self._kkt_step(r, g, J, G, free)
+                dtheta = step[-k:]
+                outward = free[-k:] & (((theta <= lo) & (dtheta < 0)) | ((theta >= hi) & (dtheta > 0)))
+                if not outward.any():
+                    break
+                free[-k:] &= ~outward
+            penalty = max(penalty, 2.0 * float(np.abs(multipliers).max(initial=0.0)))
+            merit = 0.5 * r @ r + penalty * np.abs(g).sum()
+            slope = r @ (J @ step) - penalty * np.abs(g).sum()
+            alpha = 1.0
+            while True:
+                trial = w + alpha * step
+                trial[-k:] = np.clip(trial[-k:], lo, hi)
+                r_t, g_t, _ = self.evaluate(trial, jacobians=False)
+                merit_t = 0.5 * r_t @ r_t + penalty * np.abs(g_t).sum()
+                if np.isfinite(merit_t) and (merit_t <= merit + 1e-4 * alpha * min(slope, 0.0) or alpha < 1e-4):
+                    break
+                alpha *= 0.5
+            change = np.abs(trial - w).max()
+            w = trial
+            if verbose:
+                print(f"iter {iteration:3d}  cost {0.5 * r_t @ r_t:.6e}  |g| {np.abs(g_t).max():.2e}  "
+                      f"step {alpha:.3g}  |dw| {change:.2e}")
+            r, g, _, J, G = self.evaluate(w)
+            if change < 1e-9 * max(1.0, np.abs(w).max()) or (
+                    alpha == 1.0 and np.abs(step[-k:]).max() < 1e-7 and np.abs(g).max() < 1e-8):
+                success = bool(np.abs(g).max() < 1e-6)
+                break
+        return {"w": w, "success": success, "iterations": iteration, "r": r, "g": g, "J": J, "G": G}
 
     def analyse(self, solution: dict, rel_tol: float, seconds: float) -> Identification:
         w = solution["w"]
         k = len(self.names)
-        J_fn = ca.Function("gauss_newton", [self.w], [ca.jacobian(self.r, self.w), ca.jacobian(self.g, self.w),
-                                             self.residual_channels])
-        J, G, per_channel = J_fn(w)
-        J, G = _sparse(J), _sparse(G)
-        free = self.lbw < self.ubw
+        _, _, per_channel, J, G = self.evaluate(w)
+        free = self.free
         J, G = J[:, free], G[:, free]
         nfree = int(free.sum())
         theta_cols = np.arange(nfree - k, nfree)
-        kkt = sps.bmat([[J.T @ J, G.T], [G, None]], format="csc")
+        kkt = sps.bmat([[(J.T @ J).tocsc(), G.T], [G, None]], format="csc")
         rhs = np.zeros((kkt.shape[0], k))
         rhs[theta_cols, np.arange(k)] = 1.0
         cov_scaled = spla.splu(kkt).solve(rhs)[theta_cols, :]
         cov_scaled = 0.5 * (cov_scaled + cov_scaled.T)
-
-        per_channel = np.asarray(per_channel)
         rss = float(np.sum(per_channel**2))
         dof_resid = max(1, self.n_measurements - (nfree - G.shape[0]))
         variance_factor = rss / dof_resid
@@ -433,3 +508,53 @@ def _sparse(matrix: ca.DM) -> sps.csc_matrix:
     """A CasADi sparse DM as a SciPy CSC matrix (structural zeros stay out)."""
     rows, cols = matrix.sparsity().get_triplet()
     return sps.csc_matrix((np.asarray(matrix.nonzeros()), (rows, cols)), shape=matrix.shape)
+
+
+def _sensitivity_rollout(model: Model, index: tuple, scale: tuple, steps: int, intervals: int) -> ca.Function:
+    """``(nodes, U, H, theta, p) -> (states, sensitivities)`` over all intervals, compiled to C.
+
+    One RK4 step with its forward sensitivities S' = A S + [0 | B] (A = d x'/d x, B = d x'/d theta)
+    is generated and compiled once; ``mapaccum`` runs it along each interval and ``map`` over the
+    intervals, so a whole evaluation is one call.
+    """
+    key = (index, scale, steps, intervals)
+    return _cached_compiled(model, key)
+
+
+_COMPILED: dict = {}
+
+
+def _cached_compiled(model: Model, key):
+    entry = _COMPILED.get((id(model), key))
+    if entry is not None and entry[0] is model:
+        return entry[1]
+    index, scale, steps, intervals = key
+    nx, k = len(model.state_names), len(index)
+    x = ca.SX.sym("x", nx)
+    S = ca.SX.sym("S", nx, nx + k)
+    u = ca.SX.sym("u", len(model.input_names))
+    h = ca.SX.sym("h")
+    theta = ca.SX.sym("theta", k)
+    p_fixed = ca.SX.sym("p", len(model.param_names))
+    p = ca.SX(p_fixed)
+    for i, j in enumerate(index):
+        p[j] = theta[i] * scale[i]
+    x_next = rk4_step(model)(x, u, h, p)
+    A, B = ca.jacobian(x_next, x), ca.jacobian(x_next, theta)
+    S_next = ca.mtimes(A, S) + ca.horzcat(ca.SX(nx, nx), B)
+    step = ca.Function("sensitivity_step", [x, S, u, h, theta, p_fixed], [x_next, S_next])
+    step = compile_function(step)
+    interval = step.mapaccum("sensitivity_interval", steps, [0, 1], [0, 1])
+    nodes = ca.MX.sym("nodes", nx, intervals)
+    U = ca.MX.sym("U", len(model.input_names), intervals * steps)
+    H = ca.MX.sym("H", 1, intervals * steps)
+    th = ca.MX.sym("theta", k)
+    pm = ca.MX.sym("p", len(model.param_names))
+    seed = ca.repmat(ca.horzcat(ca.MX.eye(nx), ca.MX(nx, k)), 1, intervals)
+    states, sens = interval.map(intervals)(nodes, seed, U, H, ca.repmat(th, 1, intervals * steps),
+                                           ca.repmat(pm, 1, intervals * steps))
+    function = ca.Function("sensitivity_rollout", [nodes, U, H, th, pm], [states, sens])
+    if len(_COMPILED) >= 8:
+        _COMPILED.pop(next(iter(_COMPILED)))
+    _COMPILED[(id(model), key)] = (model, function)
+    return function
