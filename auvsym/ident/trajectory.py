@@ -24,8 +24,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 import scipy.sparse as sps
-import scipy.sparse.linalg as spla
-from scipy import stats
+from scipy import linalg, stats
 
 from ..codegen import compile_function
 from ..model import Model, build_model
@@ -392,18 +391,33 @@ class _Problem:
                            shape=(nx * (N - 1), nx * N + k))
         return r, g, per_channel, J, G
 
-    def _kkt_step(self, r, g, J, G, free):
-        """Gauss-Newton step on the free variables: min |r + J d|^2 s.t. g + G d = 0."""
+    def _kkt(self, J, G, free) -> "_BorderedKKT":
+        """The Gauss-Newton KKT system on the free variables, ordered node by node (block-banded)."""
+        nx, N, k = self.nx, self.intervals, self.k
         Jf, Gf = J[:, free], G[:, free]
         hessian = (Jf.T @ Jf).tocsc()
-        # A tiny Levenberg term keeps the KKT matrix regular for directions no residual sees.
+        # A tiny Levenberg term keeps the matrix regular for directions no residual sees.
         hessian = hessian + sps.diags(1e-10 * (hessian.diagonal() + 1.0))
-        kkt = sps.bmat([[hessian, Gf.T], [Gf, None]], format="csc")
-        rhs = np.concatenate([-(Jf.T @ r), -g])
-        solution = spla.splu(kkt).solve(rhs)
+        kkt = sps.bmat([[hessian, Gf.T], [Gf, None]], format="csr")
+        position = np.cumsum(free) - 1
+        nfree = int(free.sum())
+        order = []
+        for node in range(N):
+            columns = node * nx + np.arange(nx)
+            order.append(position[columns[free[columns]]])
+            if node < N - 1:
+                order.append(nfree + node * nx + np.arange(nx))
+        return _BorderedKKT(kkt, np.concatenate(order), position[nx * N + np.arange(k)])
+
+    def _kkt_step(self, r, g, J, G, free):
+        """Gauss-Newton step on the free variables: min |r + J d|^2 s.t. g + G d = 0."""
+        kkt = self._kkt(J, G, free)
+        rhs = np.concatenate([-(J[:, free].T @ r), -g])
+        solution = kkt.solve(rhs)
         step = np.zeros(J.shape[1])
-        step[free] = solution[: int(free.sum())]
-        return step, solution[int(free.sum()):]
+        nfree = int(free.sum())
+        step[free] = solution[:nfree]
+        return step, solution[nfree:]
 
     def solve(self, max_iter: int, verbose: bool) -> dict:
         w = self.w0.copy()
@@ -452,14 +466,9 @@ class _Problem:
         w = solution["w"]
         k = len(self.names)
         _, _, per_channel, J, G = self.evaluate(w)
-        free = self.free
-        J, G = J[:, free], G[:, free]
-        nfree = int(free.sum())
-        theta_cols = np.arange(nfree - k, nfree)
-        kkt = sps.bmat([[(J.T @ J).tocsc(), G.T], [G, None]], format="csc")
-        rhs = np.zeros((kkt.shape[0], k))
-        rhs[theta_cols, np.arange(k)] = 1.0
-        cov_scaled = spla.splu(kkt).solve(rhs)[theta_cols, :]
+        nfree = int(self.free.sum())
+        # (K^-1)_theta,theta is the Gauss-Newton covariance of the constrained problem (unit noise).
+        cov_scaled = self._kkt(J, G, self.free).theta_inverse()
         cov_scaled = 0.5 * (cov_scaled + cov_scaled.T)
         rss = float(np.sum(per_channel**2))
         dof_resid = max(1, self.n_measurements - (nfree - G.shape[0]))
@@ -504,10 +513,43 @@ class _Problem:
             success=solution["success"], solve_seconds=seconds, source=self.log.source)
 
 
-def _sparse(matrix: ca.DM) -> sps.csc_matrix:
-    """A CasADi sparse DM as a SciPy CSC matrix (structural zeros stay out)."""
-    rows, cols = matrix.sparsity().get_triplet()
-    return sps.csc_matrix((np.asarray(matrix.nonzeros()), (rows, cols)), shape=matrix.shape)
+class _BorderedKKT:
+    """A symmetric KKT matrix that is block-banded once ordered, plus a dense border (the coefficients).
+
+    Solved by the Schur complement on the border, with LAPACK's banded LU (partial pivoting, so
+    the indefinite matrix is fine) for the banded part: linear in the number of intervals, where a
+    general sparse LU fills the bordered matrix almost completely.
+    """
+
+    def __init__(self, matrix: sps.csr_matrix, band_order: np.ndarray, border: np.ndarray):
+        self.band_order, self.border = band_order, border
+        inner = matrix[band_order][:, band_order].tocoo()
+        self.C = matrix[band_order][:, border].toarray()
+        self.D = matrix[border][:, border].toarray()
+        offsets = inner.row - inner.col
+        self.lower, self.upper = max(int(offsets.max(initial=0)), 0), max(int(-offsets.min(initial=0)), 0)
+        n = inner.shape[0]
+        self.banded = np.zeros((self.lower + self.upper + 1, n))
+        self.banded[self.upper + inner.row - inner.col, inner.col] = inner.data
+        self.inner_inv_C = self._band_solve(self.C)
+        self.schur = self.D - self.C.T @ self.inner_inv_C
+
+    def _band_solve(self, rhs: np.ndarray) -> np.ndarray:
+        return linalg.solve_banded((self.lower, self.upper), self.banded, rhs, check_finite=False)
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """Solve K x = rhs, shape (n,), in the matrix's own ordering."""
+        b1, b2 = rhs[self.band_order], rhs[self.border]
+        y = self._band_solve(b1)
+        x2 = np.linalg.solve(self.schur, b2 - self.C.T @ y)
+        x = np.empty_like(rhs)
+        x[self.band_order] = y - self.inner_inv_C @ x2
+        x[self.border] = x2
+        return x
+
+    def theta_inverse(self) -> np.ndarray:
+        """The border block of K^-1 (the inverse Schur complement)."""
+        return np.linalg.inv(self.schur)
 
 
 def _sensitivity_rollout(model: Model, index: tuple, scale: tuple, steps: int, intervals: int) -> ca.Function:
