@@ -7,10 +7,10 @@ import sys
 
 from .. import __version__
 from ..errors import AuvsymError
-from . import equations, vehicle
+from . import equations, ident, vehicle
 
 #: Command modules, in --help order. A new command adds its module here.
-COMMANDS = [vehicle, equations]
+COMMANDS = [vehicle, equations, ident]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -2,9 +2,9 @@
 
 The log is cut into shooting intervals of ``interval`` seconds. The state at the start of each
 interval is a decision variable, the fitted coefficients are a slice of the model's parameter
-vector, and RK4 steps (one per log sample, inputs held, seed sec. 3 style) carry each node to the
-next; continuity is an equality constraint solved by IPOPT, so an unstable vehicle can be fitted
-(no long open-loop integration). The cost is
+vector, and RK4 steps (one per log sample, inputs held) carry each node to the next; continuity is
+an equality constraint of a constrained Gauss-Newton method (Bock 1983), so an unstable vehicle can
+be fitted (no long open-loop integration). The cost is
 
     1/2 sum_k sum_c ((y_c,k - h_c(x_k)) / sigma_c)^2 + 1/2 sum_i ((theta_i - theta_i,0) / s_i)^2
 
@@ -25,6 +25,7 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sps
 from scipy import linalg, stats
+from tqdm import tqdm
 
 from ..codegen import compile_function
 from ..model import Model, build_model
@@ -48,6 +49,8 @@ _NONPOSITIVE = ("Xuu", "Yvv", "Zww", "Kpp", "Mqq", "Nrr", "Zuuds", "Muuds", "Nuu
 _NONNEGATIVE = ("Yuudr",)
 #: Position states that never act on the dynamics; their initial value is fixed when unmeasured.
 _FREE_OFFSET_STATES = ("x", "y", "z", "psi")
+#: Largest change of a scaled coefficient (value / |table value|) in one Gauss-Newton iteration.
+_MAX_RELATIVE_STEP = 0.5
 
 
 def physics_bounds(key: str) -> tuple[float, float]:
@@ -119,6 +122,9 @@ class Identification:
         RMS residual per measured state [m, rad, m/s].
     variance_factor : float
         A-posteriori variance factor (1 when the assumed noise is right).
+    data_share : ndarray, shape (k,)
+        Fraction of each coefficient's posterior information that comes from the data (1 - posterior
+        variance / prior variance; 1 without a prior).
     """
 
     names: tuple[str, ...]
@@ -134,9 +140,10 @@ class Identification:
     at_bound: np.ndarray
     residual_rms: dict
     variance_factor: float
+    data_share: np.ndarray
     model: Model = field(repr=False)
     parameters: np.ndarray = field(repr=False)
-    rel_tol: float = 0.2
+    rel_tol: float = 0.1
     iterations: int = 0
     success: bool = True
     solve_seconds: float = 0.0
@@ -156,7 +163,7 @@ class Identification:
                 continue
             half = 0.5 * (self.ci95[i, 1] - self.ci95[i, 0])
             note = (f"95% CI [{self.ci95[i, 0]:.4g}, {self.ci95[i, 1]:.4g}]; table value {self.prior_values[i]:.4g}; "
-                    f"data-only relative std {self.data_relative_std[i]:.2g}")
+                    f"data-only relative std {self.data_relative_std[i]:.2g}; data share {self.data_share[i]:.0%}")
             out.append(FittedEntry(key, float(self.values[i]), f"identified from {self.source} (auvsym identify, "
                                    f"multiple shooting, fitted: {', '.join(self.names)})",
                                    confidence_from_ci(float(self.values[i]), half), note))
@@ -170,6 +177,8 @@ class Identification:
                  f"{'key':8s} {'table':>11s} {'fitted':>11s} {'95% CI':>25s} {'data rel.std':>12s}  verdict"]
         for i, key in enumerate(self.names):
             verdict = "identified" if self.identifiable[i] else "NOT identifiable (kept table value)"
+            if self.identifiable[i] and self.data_share[i] < 0.5:
+                verdict += " (prior-dominated)"
             if self.at_bound[i]:
                 verdict += ", at physics bound"
             ci = f"[{self.ci95[i, 0]:.4g}, {self.ci95[i, 1]:.4g}]"
@@ -188,8 +197,8 @@ class Identification:
 
 
 def identify(log: MissionLog, vehicle: Vehicle, params, *, dof: int | None = None, interval: float = 2.0,
-             noise: dict | None = None, prior: bool = True, rel_tol: float = 0.2, bounds: dict | None = None,
-             model: Model | None = None, max_iter: int = 200, verbose: bool = False) -> Identification:
+             noise: dict | None = None, prior: bool = True, rel_tol: float = 0.1, bounds: dict | None = None,
+             model: Model | None = None, max_iter: int = 50, progress: bool = False) -> Identification:
     """Estimate ``params`` from a logged mission by multiple-shooting least squares.
 
     Parameters
@@ -216,9 +225,9 @@ def identify(log: MissionLog, vehicle: Vehicle, params, *, dof: int | None = Non
     model : Model, optional
         A prebuilt model (must not have current inputs); default: built from ``vehicle`` and ``dof``.
     max_iter : int
-        IPOPT iteration limit.
-    verbose : bool
-        Print IPOPT's iteration log.
+        Gauss-Newton iteration limit.
+    progress : bool
+        Show a tqdm progress bar with the cost per iteration.
 
     Returns
     -------
@@ -252,7 +261,7 @@ def identify(log: MissionLog, vehicle: Vehicle, params, *, dof: int | None = Non
         raise ValueError("measurement noise must be > 0")
     started = _time.perf_counter()
     problem = _Problem(model, vehicle, log, names, channels, noise, interval, prior, bounds or {})
-    solution = problem.solve(max_iter, verbose)
+    solution = problem.solve(max_iter, progress)
     return problem.analyse(solution, rel_tol, _time.perf_counter() - started)
 
 
@@ -313,13 +322,9 @@ class _Problem:
         self.theta_bounds = (np.array(lower), np.array(upper))
         self.propagate = _sensitivity_rollout(model, tuple(self.index), tuple(self.scale), steps, intervals)
 
-        # Initial guess: measured states at the nodes, zero elsewhere. Inert states and the free offsets
-        # of unmeasured positions (which act on nothing) are fixed.
-        guess = np.zeros((nx, intervals))
+        # Inert states and the free offsets of unmeasured positions (which act on nothing) are fixed.
         fixed = np.zeros((nx, intervals), dtype=bool)
-        node_samples = np.arange(intervals) * steps
-        for name in channels:
-            guess[model.state_index(name)] = log.track[name][node_samples]
+        guess = self._initial_nodes()
         for name in model.inert_states:
             fixed[model.state_index(name)] = True
         for name in _FREE_OFFSET_STATES:
@@ -327,8 +332,28 @@ class _Problem:
                 fixed[model.state_index(name), 0] = True
         self.w0 = np.concatenate([guess.ravel(order="F"), self.prior_values / self.scale])
         self.free = np.concatenate([~fixed.ravel(order="F"), np.ones(self.k, dtype=bool)])
+        # Continuity of a state fixed at the next node (inert p, phi: derivative identically 0) is no constraint.
+        self.kept_defects = ~fixed[:, 1:].ravel(order="F")
         self.n_measurements = int((self.weight > 0).sum())
         self._structure()
+
+    def _initial_nodes(self) -> np.ndarray:
+        """Initial node states: measured channels from the log, the others carried over from a rollout
+        of the previous interval with the table values (consistent unmeasured velocities and positions)."""
+        nx, steps, N = self.nx, self.steps, self.intervals
+        guess = np.zeros((nx, N))
+        state = np.zeros(nx)
+        for node in range(N):
+            sample = node * steps
+            state[self.rows] = self.measured[:, sample]
+            for name in self.model.inert_states:
+                state[self.model.state_index(name)] = 0.0
+            guess[:, node] = state
+            if node < N - 1:
+                window = slice(sample, sample + steps + 1)
+                states = rollout(self.model, state, self.inputs[:, window], np.concatenate([[0.0], np.cumsum(self.h[0, sample:sample + steps])]), self.p0)
+                state = states[:, -1].copy()
+        return guess
 
     def _structure(self):
         """Row and column indices of the nonzeros of J and G (fixed for the problem)."""
@@ -367,7 +392,7 @@ class _Problem:
         if self.prior:
             r = np.concatenate([r, (theta - self.prior_values / self.scale) / self.prior_std])
         end_cols = np.arange(1, N) * steps - 1
-        g = (states[:, end_cols] - nodes[:, 1:]).ravel(order="F")
+        g = (states[:, end_cols] - nodes[:, 1:]).ravel(order="F")[self.kept_defects]
         if not jacobians:
             return r, g, per_channel
         nc = len(self.channels)
@@ -388,7 +413,7 @@ class _Problem:
         g_cols = [self.g_cols_x.ravel(), self.g_cols_t.ravel(), nx + np.arange(nx * (N - 1))]
         g_vals = [s_end[:, :, :nx].ravel(), s_end[:, :, nx:].ravel(), -np.ones(nx * (N - 1))]
         G = sps.csc_matrix((np.concatenate(g_vals), (np.concatenate(g_rows), np.concatenate(g_cols))),
-                           shape=(nx * (N - 1), nx * N + k))
+                           shape=(nx * (N - 1), nx * N + k)).tocsr()[self.kept_defects]
         return r, g, per_channel, J, G
 
     def _kkt(self, J, G, free) -> "_BorderedKKT":
@@ -401,12 +426,14 @@ class _Problem:
         kkt = sps.bmat([[hessian, Gf.T], [Gf, None]], format="csr")
         position = np.cumsum(free) - 1
         nfree = int(free.sum())
+        defect_position = nfree + np.cumsum(self.kept_defects) - 1
         order = []
         for node in range(N):
             columns = node * nx + np.arange(nx)
             order.append(position[columns[free[columns]]])
             if node < N - 1:
-                order.append(nfree + node * nx + np.arange(nx))
+                rows = node * nx + np.arange(nx)
+                order.append(defect_position[rows[self.kept_defects[rows]]])
         return _BorderedKKT(kkt, np.concatenate(order), position[nx * N + np.arange(k)])
 
     def _kkt_step(self, r, g, J, G, free):
@@ -419,8 +446,9 @@ class _Problem:
         step[free] = solution[:nfree]
         return step, solution[nfree:]
 
-    def solve(self, max_iter: int, verbose: bool) -> dict:
+    def solve(self, max_iter: int, progress: bool) -> dict:
         w = self.w0.copy()
+        bar = tqdm(total=max_iter, desc="identify", unit="it", disable=not progress, leave=False)
         lo, hi = self.theta_bounds
         k = self.k
         r, g, _, J, G = self.evaluate(w)
@@ -439,6 +467,9 @@ class _Problem:
                     break
                 free[-k:] &= ~outward
             penalty = max(penalty, 2.0 * float(np.abs(multipliers).max(initial=0.0)))
+            # Far from the solution a Gauss-Newton step can throw the coefficients far out: cap the
+            # change of any coefficient at half its table value per iteration.
+            step *= min(1.0, _MAX_RELATIVE_STEP / max(np.abs(step[-k:]).max(), 1e-300))
             merit = 0.5 * r @ r + penalty * np.abs(g).sum()
             slope = r @ (J @ step) - penalty * np.abs(g).sum()
             alpha = 1.0
@@ -447,20 +478,20 @@ class _Problem:
                 trial[-k:] = np.clip(trial[-k:], lo, hi)
                 r_t, g_t, _ = self.evaluate(trial, jacobians=False)
                 merit_t = 0.5 * r_t @ r_t + penalty * np.abs(g_t).sum()
-                if np.isfinite(merit_t) and (merit_t <= merit + 1e-4 * alpha * min(slope, 0.0) or alpha < 1e-4):
+                if alpha < 1e-4 or (np.isfinite(merit_t) and merit_t <= merit + 1e-4 * alpha * min(slope, 0.0)):
                     break
                 alpha *= 0.5
             change = np.abs(trial - w).max()
             w = trial
-            if verbose:
-                print(f"iter {iteration:3d}  cost {0.5 * r_t @ r_t:.6e}  |g| {np.abs(g_t).max():.2e}  "
-                      f"step {alpha:.3g}  |dw| {change:.2e}")
+            bar.update()
+            bar.set_postfix(cost=f"{0.5 * r_t @ r_t:.5g}", defect=f"{np.abs(g_t).max():.1e}", step=f"{alpha:.2g}")
             r, g, _, J, G = self.evaluate(w)
             if change < 1e-9 * max(1.0, np.abs(w).max()) or (
                     alpha == 1.0 and np.abs(step[-k:]).max() < 1e-7 and np.abs(g).max() < 1e-8):
                 success = bool(np.abs(g).max() < 1e-6)
                 break
-        return {"w": w, "success": success, "iterations": iteration, "r": r, "g": g, "J": J, "G": G}
+        bar.close()
+        return {"w": w, "success": success, "iterations": iteration}
 
     def analyse(self, solution: dict, rel_tol: float, seconds: float) -> Identification:
         w = solution["w"]
@@ -496,6 +527,8 @@ class _Problem:
         data_rel_std = np.sqrt(data_var)
         singular_values = np.sqrt(eigenvalues[::-1])
         rank = int(np.sum(eigenvalues > 1.0 / rel_tol**2))
+        posterior_rel_var = variance_factor * np.diag(cov_scaled)
+        data_share = 1.0 - posterior_rel_var / self.prior_std**2 if self.prior else np.ones(k)
         identifiable = data_rel_std < rel_tol
         lo, hi = self.theta_bounds
         at_bound = (np.abs(theta - lo) < 1e-6 * np.maximum(1, np.abs(lo))) | (np.abs(theta - hi) < 1e-6 * np.maximum(1, np.abs(hi)))
@@ -508,7 +541,7 @@ class _Problem:
         return Identification(
             names=self.names, values=values, prior_values=self.prior_values, std_errors=std, ci95=ci,
             correlation=correlation, data_relative_std=data_rel_std, singular_values=singular_values, rank=rank,
-            identifiable=identifiable, at_bound=at_bound, residual_rms=rms, variance_factor=variance_factor,
+            identifiable=identifiable, at_bound=at_bound, residual_rms=rms, variance_factor=variance_factor, data_share=np.clip(data_share, 0.0, 1.0),
             model=self.model, parameters=parameters, rel_tol=rel_tol, iterations=solution["iterations"],
             success=solution["success"], solve_seconds=seconds, source=self.log.source)
 

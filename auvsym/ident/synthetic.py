@@ -1,0 +1,81 @@
+"""Synthetic missions: a known model driven by a scripted manoeuvre plus measurement noise.
+
+For round-trip tests, benchmarks and experiment design (does a manoeuvre excite a coefficient?).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..model import Model
+from .log import MissionLog
+from .simulate import rollout
+
+__all__ = ["manoeuvre", "synthetic_log"]
+
+
+def manoeuvre(duration: float, dt: float = 0.1, *, stern_deg: float = 6.0, stern_period: float = 20.0,
+              vctt_rpm: float = 3000.0, vctt_period: float = 30.0, rpm_high: float = 1500.0,
+              rpm_low: float = 800.0, rpm_period: float = 60.0, rudder_deg: float = 0.0,
+              rudder_period: float = 40.0) -> tuple[np.ndarray, dict]:
+    """A vertical-plane excitation: stern-plane square wave, VCTT pulses (n >= 0 only), speed steps.
+
+    Parameters
+    ----------
+    duration, dt : float
+        Length and sample period [s].
+    stern_deg, stern_period : float
+        Stern-plane square wave amplitude [deg] and period [s].
+    vctt_rpm, vctt_period : float
+        Both VCTTs at ``vctt_rpm`` for the first third of each period, else off [RPM, s].
+    rpm_high, rpm_low, rpm_period : float
+        Propeller at ``rpm_high`` for two thirds of each period, else ``rpm_low`` [RPM, s].
+    rudder_deg, rudder_period : float
+        Rudder square wave (0: none) [deg, s].
+
+    Returns
+    -------
+    time : ndarray, shape (n,)
+    actuators : dict of str to ndarray, shape (n,)
+        Model input name -> command [RPM, rad].
+    """
+    time = np.arange(0.0, duration + 0.5 * dt, dt)
+    actuators = {
+        "n_prop": np.where((time % rpm_period) < 2 * rpm_period / 3, rpm_high, rpm_low),
+        "delta_s": math.radians(stern_deg) * np.sign(np.sin(2 * np.pi * time / stern_period) + 1e-12),
+        "n_vctt_fwd": np.where((time % vctt_period) < vctt_period / 3, vctt_rpm, 0.0),
+    }
+    actuators["n_vctt_aft"] = actuators["n_vctt_fwd"].copy()
+    if rudder_deg:
+        actuators["delta_r"] = math.radians(rudder_deg) * np.sign(np.sin(2 * np.pi * time / rudder_period) + 1e-12)
+    return time, actuators
+
+
+def synthetic_log(model: Model, p, time, actuators: dict, x0, noise: dict, seed: int = 0) -> MissionLog:
+    """Simulate ``model`` with parameters ``p`` and return the noisy measured track as a log.
+
+    Parameters
+    ----------
+    model : Model
+        Without current inputs.
+    p : array_like, shape (n_p,)
+        True parameters in ``model.param_names`` order.
+    time : ndarray, shape (n,)
+    actuators : dict of str to ndarray, shape (n,)
+    x0 : array_like, shape (n_x,)
+        Initial state.
+    noise : dict of str to float
+        Standard deviation per measured state (``z``, ``theta``, ``psi``, ``u``); these become the track.
+    seed : int
+        Random seed of the noise.
+    """
+    inputs = np.zeros((len(model.input_names), len(time)))
+    for name, values in actuators.items():
+        inputs[model.input_index(name)] = values
+    states = rollout(model, x0, inputs, time, p)
+    rng = np.random.default_rng(seed)
+    track = {name: states[model.state_index(name)] + sigma * rng.standard_normal(len(time))
+             for name, sigma in noise.items()}
+    return MissionLog(np.asarray(time, dtype=float), dict(actuators), track, source="synthetic")
