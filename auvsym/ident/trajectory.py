@@ -28,6 +28,7 @@ from scipy import linalg, stats
 from tqdm import tqdm
 
 from ..codegen import compile_function
+from ..errors import AuvsymError
 from ..model import Model, build_model
 from ..schema import schema
 from ..vehicle import Vehicle
@@ -434,7 +435,8 @@ class _Problem:
             if node < N - 1:
                 rows = node * nx + np.arange(nx)
                 order.append(defect_position[rows[self.kept_defects[rows]]])
-        return _BorderedKKT(kkt, np.concatenate(order), position[nx * N + np.arange(k)])
+        theta_columns = nx * N + np.arange(k)
+        return _BorderedKKT(kkt, np.concatenate(order), position[theta_columns[free[theta_columns]]])
 
     def _kkt_step(self, r, g, J, G, free):
         """Gauss-Newton step on the free variables: min |r + J d|^2 s.t. g + G d = 0."""
@@ -478,8 +480,11 @@ class _Problem:
                 trial[-k:] = np.clip(trial[-k:], lo, hi)
                 r_t, g_t, _ = self.evaluate(trial, jacobians=False)
                 merit_t = 0.5 * r_t @ r_t + penalty * np.abs(g_t).sum()
-                if alpha < 1e-4 or (np.isfinite(merit_t) and merit_t <= merit + 1e-4 * alpha * min(slope, 0.0)):
+                if np.isfinite(merit_t) and (alpha < 1e-4 or merit_t <= merit + 1e-4 * alpha * min(slope, 0.0)):
                     break
+                if alpha < 1e-8:
+                    raise AuvsymError(f"{self.log.source}: the model diverges for every step along the "
+                                      "Gauss-Newton direction; try a shorter --interval")
                 alpha *= 0.5
             change = np.abs(trial - w).max()
             w = trial
