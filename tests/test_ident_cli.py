@@ -1,0 +1,71 @@
+"""``auvsym fit-thrust`` and ``auvsym identify`` end to end through ``auvsym.cli.main``."""
+
+import numpy as np
+import pytest
+
+import auvsym
+from auvsym.cli import main
+from auvsym.ident.log import write_log
+from auvsym.ident.synthetic import manoeuvre, synthetic_log
+from auvsym.ident.trajectory import DEFAULT_NOISE
+
+
+def test_fit_thrust_writes_a_loadable_variant(tmp_path, capsys):
+    rng = np.random.default_rng(4)
+    rpm = np.concatenate([np.linspace(-5000, -500, 15), np.linspace(500, 5000, 15)])
+    force = np.where(rpm > 0, 3.5e-7, -2.8e-7) * rpm**2 + 0.03 * rng.standard_normal(rpm.size)
+    data = tmp_path / "stand.csv"
+    data.write_text("rpm,force\n" + "\n".join(f"{n},{f}" for n, f in zip(rpm, force)) + "\n")
+    out = tmp_path / "cavr_ctt.toml"
+    code = main(["fit-thrust", str(data), "--law", "ctt_vertical", "--vehicle", "remus100_cavr",
+                 "--out", str(out), "--plot", str(tmp_path / "fit.png")])
+    assert code == 0
+    assert "k_down" in capsys.readouterr().out
+    vehicle = auvsym.load_vehicle(out)
+    assert vehicle.name == "cavr_ctt"
+    assert vehicle["k_down"] == pytest.approx(3.5e-7, rel=0.01)
+    assert vehicle["k_up"] == pytest.approx(2.8e-7, rel=0.01)
+    assert "stand.csv" in vehicle.entries["k_up"].source
+    assert (tmp_path / "fit.png").stat().st_size > 1000
+
+
+def test_fit_thrust_bad_data_is_one_line_error(tmp_path, capsys):
+    data = tmp_path / "stand.csv"
+    data.write_text("rpm,force\n1000,0.3\n2000,1.2\n3000,2.9\n")
+    out = tmp_path / "never.toml"
+    assert main(["fit-thrust", str(data), "--law", "ctt_vertical", "--out", str(out)]) == 2
+    assert "no rows with negative rpm" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_identify_flags_yaw_terms_a_vertical_manoeuvre_cannot_see(tmp_path, capsys):
+    vehicle = auvsym.load_vehicle("remus100_cavr")
+    model = auvsym.build_model(vehicle, dof=3, current=False)
+    time, actuators = manoeuvre(100.0)
+    truth = model.param_values(vehicle.with_overrides(Zww=-240.0, M_PB=42.0))
+    noise = {name: DEFAULT_NOISE[name] for name in ("z", "theta", "u")}
+    log = synthetic_log(model, truth, time, actuators, [1.5, 0, 0, 0, 4.0, 0], noise, seed=5)
+    path = write_log(tmp_path / "mission.csv", log)
+    out = tmp_path / "cavr_fitted.toml"
+    # Nrr is not in the vertical-plane model, so the 6DOF model is used; no rudder -> no yaw rate.
+    code = main(["identify", str(path), "--vehicle", "remus100_cavr", "--params", "Zww,M_PB,Nrr",
+                 "--out", str(out), "--split", "0.8"])
+    assert code == 0
+    text = capsys.readouterr().out
+    nrr = next(line for line in text.splitlines() if line.startswith("Nrr"))
+    assert "NOT identifiable" in nrr
+    assert "fitted values:" in text and "table values:" in text
+    fitted = auvsym.load_vehicle(out)
+    assert fitted["Zww"] == pytest.approx(-240.0, rel=0.02)
+    assert fitted["M_PB"] == pytest.approx(42.0, rel=0.02)
+    assert fitted["Nrr"] == vehicle["Nrr"]  # not identifiable: kept from the base
+    assert "mission.csv" in fitted.entries["Zww"].source
+
+
+def test_identify_errors(tmp_path, capsys):
+    path = tmp_path / "log.csv"
+    path.write_text("time,depth\n0,1\n0.1,1\n0.2,1\n")
+    assert main(["identify", str(path), "--params", "Zwx"]) == 2
+    assert "unknown coefficient" in capsys.readouterr().err
+    assert main(["identify", str(path), "--params", "Zww", "--split", "0"]) == 2
+    assert "--split" in capsys.readouterr().err
