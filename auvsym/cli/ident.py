@@ -76,7 +76,8 @@ def _identify(args) -> int:
         check = log.slice(split_time, log.time[-1])
         before = depth_error(result.model, check, result.model.param_values(vehicle))
         after = depth_error(result.model, check, result.parameters)
-        print(f"validation on t > {split_time:.1f} s ({len(check)} samples), depth error predicted - measured:")
+        print(f"validation on t > {split_time:.1f} s (initial state fitted on its first 10 s), "
+              "depth error predicted - measured:")
         print(f"  table values:  {before}")
         print(f"  fitted values: {after}")
     if args.out:

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 import scipy.sparse as sps
-from scipy import linalg, stats
+from scipy import linalg, optimize, stats
 from tqdm import tqdm
 
 from ..codegen import compile_function
@@ -76,19 +76,48 @@ class DepthError:
         return f"mean {self.mean:+.3f} m, std {self.std:.3f} m, rms {self.rms:.3f} m"
 
 
-def depth_error(model: Model, log: MissionLog, p) -> DepthError:
-    """Open-loop prediction of ``log`` from its first measured state with parameters ``p`` [model units].
+def depth_error(model: Model, log: MissionLog, p, settle: float = 10.0) -> DepthError:
+    """Depth error of an open-loop prediction of ``log`` with parameters ``p`` [model units].
+
+    The unmeasured initial state (heave and pitch rates, ...) is not in the log: it is estimated
+    by least squares on the first ``settle`` seconds, separately for each ``p`` so that every
+    parameter set gets its best start. The statistics are over the samples after that window.
 
     Raises
     ------
     ValueError
-        If the log has no depth column.
+        If the log has no depth column or is not longer than ``settle``.
     """
     if "z" not in log.track:
         raise ValueError(f"{log.source}: no depth column to compare with")
-    states = rollout(model, initial_state(model, log), input_matrix(model, log), log.time, p)
-    error = states[model.state_index("z")] - log.track["z"]
+    after = log.time > log.time[0] + settle
+    if after.sum() < 2:
+        raise ValueError(f"{log.source}: shorter than the {settle:g} s used to estimate the initial state")
+    inputs = input_matrix(model, log)
+    x0 = _initial_state_fit(model, log, inputs, p, ~after)
+    states = rollout(model, x0, inputs, log.time, p)
+    error = (states[model.state_index("z")] - log.track["z"])[after]
     return DepthError(float(error.mean()), float(error.std()), float(np.sqrt(np.mean(error**2))))
+
+
+def _initial_state_fit(model: Model, log: MissionLog, inputs, p, window) -> np.ndarray:
+    """Initial state that best explains the measured track over ``window`` (bool mask of samples)."""
+    x0 = initial_state(model, log)
+    channels = [name for name in log.track if name in model.state_names]
+    rows = [model.state_index(name) for name in channels]
+    free = [i for i, name in enumerate(model.state_names)
+            if name not in model.inert_states and (name in channels or name not in _FREE_OFFSET_STATES)]
+    measured = np.array([log.track[name][window] for name in channels])
+    sigma = np.array([DEFAULT_NOISE[name] for name in channels])[:, None]
+    time, u = log.time[window], inputs[:, window]
+
+    def residuals(z):
+        x = x0.copy()
+        x[free] = z
+        return ((rollout(model, x, u, time, p)[rows] - measured) / sigma).ravel()
+
+    x0[free] = optimize.least_squares(residuals, x0[free], method="lm").x
+    return x0
 
 
 @dataclass(frozen=True)
