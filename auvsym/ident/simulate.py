@@ -13,7 +13,7 @@ from ..codegen.translate import CasadiModel
 from ..model import Model
 from .log import MissionLog
 
-__all__ = ["rk4_step", "input_matrix", "initial_state", "rollout", "simulate_log"]
+__all__ = ["rk4_step", "input_matrix", "initial_state", "rollout", "rollout_with_resets", "simulate_log"]
 
 
 _CACHE: dict = {}
@@ -26,7 +26,7 @@ def _cached(kind: str, model: Model, *args):
     if key not in _CACHE or _CACHE[key][0] is not model:
         if len(_CACHE) >= _CACHE_SIZE:
             _CACHE.pop(next(iter(_CACHE)))
-        builder = {"step": _build_rk4_step, "rollout": _build_rollout}[kind]
+        builder = {"step": _build_rk4_step, "rollout": _build_rollout, "resets": _build_resets}[kind]
         _CACHE[key] = (model, builder(model, *args))
     return _CACHE[key][1]
 
@@ -104,6 +104,37 @@ def rollout(model: Model, x0, inputs, time, p) -> np.ndarray:
     p = np.asarray(p, dtype=float).reshape(-1, 1)
     fn = _cached("rollout", model, steps)
     states = fn(np.asarray(x0, dtype=float), inputs[:, :-1], np.diff(time).reshape(1, -1), np.repeat(p, steps, axis=1))
+    return np.hstack([np.asarray(x0, dtype=float).reshape(-1, 1), np.asarray(states)])
+
+
+def _build_resets(model: Model, steps: int) -> ca.Function:
+    nx = len(model.state_names)
+    x, y, mask = ca.SX.sym("x", nx), ca.SX.sym("y", nx), ca.SX.sym("mask", nx)
+    u, h, p = ca.SX.sym("u", len(model.input_names)), ca.SX.sym("h"), ca.SX.sym("p", len(model.param_names))
+    start = mask * y + (1 - mask) * x
+    step = ca.Function("reset_step", [x, u, h, p, y, mask], [rk4_step(model)(start, u, h, p)])
+    return step.mapaccum("rollout_with_resets", steps)
+
+
+def rollout_with_resets(model: Model, x0, inputs, time, p, values, mask) -> np.ndarray:
+    """Like :func:`rollout`, but before each step the states where ``mask`` is 1 are set to ``values``.
+
+    Parameters
+    ----------
+    values, mask : array_like, shape (n_x, n)
+        Replacement values and 0/1 mask per sample (the last column is not used).
+
+    Returns
+    -------
+    ndarray, shape (n_x, n)
+        State at each sample before its replacement.
+    """
+    time = np.asarray(time, dtype=float)
+    steps = len(time) - 1
+    p = np.asarray(p, dtype=float).reshape(-1, 1)
+    fn = _cached("resets", model, steps)
+    states = fn(np.asarray(x0, dtype=float), np.asarray(inputs, dtype=float)[:, :-1], np.diff(time).reshape(1, -1),
+                np.repeat(p, steps, axis=1), np.asarray(values, dtype=float)[:, :-1], np.asarray(mask, dtype=float)[:, :-1])
     return np.hstack([np.asarray(x0, dtype=float).reshape(-1, 1), np.asarray(states)])
 
 

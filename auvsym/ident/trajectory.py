@@ -33,7 +33,7 @@ from ..model import Model, build_model
 from ..schema import schema
 from ..vehicle import Vehicle
 from .log import MissionLog
-from .simulate import initial_state, input_matrix, rk4_step, rollout
+from .simulate import initial_state, input_matrix, rk4_step, rollout, rollout_with_resets
 from .variant import FittedEntry, confidence_from_ci
 
 __all__ = ["Identification", "DepthError", "identify", "depth_error", "physics_bounds",
@@ -351,6 +351,7 @@ class _Problem:
             upper.append(hi / self.scale[i])
         self.theta_bounds = (np.array(lower), np.array(upper))
         self.propagate = _sensitivity_rollout(model, tuple(self.index), tuple(self.scale), steps, intervals)
+        self._bind_buffers()
 
         # Inert states and the free offsets of unmeasured positions (which act on nothing) are fixed.
         fixed = np.zeros((nx, intervals), dtype=bool)
@@ -367,22 +368,31 @@ class _Problem:
         self.n_measurements = int((self.weight > 0).sum())
         self._structure()
 
+    def _bind_buffers(self):
+        nx, k, total = self.nx, self.k, self.intervals * self.steps
+        self._args = [np.zeros(nx * self.intervals), np.asfortranarray(self.inputs[:, :-1]).ravel(order="F"),
+                      np.ascontiguousarray(self.h[0]), np.zeros(k), np.ascontiguousarray(self.p0)]
+        self._results = [np.zeros(nx * total), np.zeros(nx * (nx + k) * total)]
+        buffer, self._trigger = self.propagate.buffer()
+        for i, array in enumerate(self._args):
+            buffer.set_arg(i, memoryview(array))
+        for i, array in enumerate(self._results):
+            buffer.set_res(i, memoryview(array))
+        self._buffer = buffer
+
     def _initial_nodes(self) -> np.ndarray:
         """Initial node states: measured channels from the log, the others carried over from a rollout
         of the previous interval with the table values (consistent unmeasured velocities and positions)."""
         nx, steps, N = self.nx, self.steps, self.intervals
-        guess = np.zeros((nx, N))
-        state = np.zeros(nx)
-        for node in range(N):
-            sample = node * steps
-            state[self.rows] = self.measured[:, sample]
-            for name in self.model.inert_states:
-                state[self.model.state_index(name)] = 0.0
-            guess[:, node] = state
-            if node < N - 1:
-                window = slice(sample, sample + steps + 1)
-                states = rollout(self.model, state, self.inputs[:, window], np.concatenate([[0.0], np.cumsum(self.h[0, sample:sample + steps])]), self.p0)
-                state = states[:, -1].copy()
+        values = np.zeros((nx, self.measured.shape[1]))
+        mask = np.zeros_like(values)
+        nodes = np.arange(N) * steps
+        values[self.rows] = self.measured
+        mask[np.ix_(self.rows, nodes)] = 1.0
+        time = np.concatenate([[0.0], np.cumsum(self.h[0])])
+        states = rollout_with_resets(self.model, np.zeros(nx), self.inputs, time, self.p0, values, mask)
+        guess = states[:, nodes]
+        guess[self.rows] = self.measured[:, nodes]
         return guess
 
     def _structure(self):
@@ -411,10 +421,13 @@ class _Problem:
         nx, k, steps, N = self.nx, self.k, self.steps, self.intervals
         nodes = w[: nx * N].reshape(nx, N, order="F")
         theta = w[nx * N:]
-        states, sens = self.propagate(nodes, self.inputs[:, :-1], self.h, theta, self.p0)
-        states = np.asarray(states)  # nx x (N*steps)
+        # CasADi reads and writes column-major buffers bound once (no DM conversions: they dominated).
+        self._args[0][:] = w[: nx * N]
+        self._args[3][:] = theta
+        self._trigger()
+        states = self._results[0].reshape(nx, N * steps, order="F")
         # Columns come in blocks of nx + k per sample: d state / d [own node, theta].
-        sens = np.asarray(sens).reshape(nx, nx + k, N * steps, order="F").transpose(0, 2, 1)
+        sens = self._results[1].reshape(nx, nx + k, N * steps, order="F").transpose(0, 2, 1)
         all_states = np.hstack([nodes[:, :1], states])
         wc = self.weight
         per_channel = (all_states[self.rows] - self.measured) * wc
