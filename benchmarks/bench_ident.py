@@ -56,7 +56,7 @@ def main() -> None:
     print(f"log: {log.time[-1]:.0f} s at 10 Hz ({len(log)} samples), coefficients {', '.join(NAMES)}")
 
     started = time.perf_counter()
-    cold = identify(log, vehicle, NAMES, model=model)
+    identify(log, vehicle, NAMES, model=model)
     cold_s = time.perf_counter() - started
     started = time.perf_counter()
     warm = identify(log, vehicle, NAMES, model=model)

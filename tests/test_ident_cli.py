@@ -15,7 +15,7 @@ def test_fit_thrust_writes_a_loadable_variant(tmp_path, capsys):
     rpm = np.concatenate([np.linspace(-5000, -500, 15), np.linspace(500, 5000, 15)])
     force = np.where(rpm > 0, 3.5e-7, -2.8e-7) * rpm**2 + 0.03 * rng.standard_normal(rpm.size)
     data = tmp_path / "stand.csv"
-    data.write_text("rpm,force\n" + "\n".join(f"{n},{f}" for n, f in zip(rpm, force)) + "\n")
+    data.write_text("rpm,force\n" + "\n".join(f"{n},{f}" for n, f in zip(rpm, force, strict=True)) + "\n")
     out = tmp_path / "cavr_ctt.toml"
     code = main(["fit-thrust", str(data), "--law", "ctt_vertical", "--vehicle", "remus100_cavr",
                  "--out", str(out), "--plot", str(tmp_path / "fit.png")])

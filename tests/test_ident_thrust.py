@@ -105,7 +105,7 @@ def test_confidence_levels_from_relative_ci():
 
 def test_written_variant_loads_with_fitted_values(tmp_path):
     rpm, force = stand_data()
-    data = write_csv(tmp_path / "futek.csv", zip(rpm, force))
+    data = write_csv(tmp_path / "futek.csv", zip(rpm, force, strict=True))
     fit = fit_thrust_file(data, law="ctt_vertical")
     from auvsym.ident.variant import write_variant
     vehicle = write_variant(tmp_path / "fitted.toml", "remus100_cavr", fit.entries())

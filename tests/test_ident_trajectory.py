@@ -39,7 +39,7 @@ def result(cavr, plane, mission):
 
 def test_round_trip_recovers_identifiable_coefficients(result):
     assert result.success
-    verdict = dict(zip(result.names, result.identifiable))
+    verdict = dict(zip(result.names, result.identifiable, strict=True))
     assert verdict == {"Zww": True, "M_PB": True, "Muuds": True, "Mqq": True, "k_up": False}
     for i, name in enumerate(result.names[:4]):
         low, high = result.ci95[i]

@@ -14,7 +14,8 @@ from ..vehicle import load_vehicle
 
 
 def register(sub) -> None:
-    thrust = sub.add_parser("fit-thrust", help="fit a propeller or CTT force law to thrust-stand data (CSV: rpm, force)")
+    thrust = sub.add_parser("fit-thrust",
+                            help="fit a propeller or CTT force law to thrust-stand data (CSV: rpm, force)")
     thrust.add_argument("data", type=Path, help="CSV with a header row and columns rpm [RPM], force [N]")
     thrust.add_argument("--law", choices=tuple(LAWS), required=True,
                         help="propeller: F = c_prop n|n|; ctt_vertical: F = k_down n^2 (n > 0), -k_up n^2 (n < 0); "
@@ -31,7 +32,8 @@ def register(sub) -> None:
     ident.add_argument("--params", required=True, help="comma-separated coefficients, e.g. Zww,Mqq,M_PB")
     ident.add_argument("--out", type=Path, help="write a vehicle variant with the identifiable coefficients")
     ident.add_argument("--name", help="[vehicle] name of the variant (default: the --out file stem)")
-    ident.add_argument("--dof", type=int, choices=(3, 6), help="model (default: 3 unless a coefficient or command needs 6)")
+    ident.add_argument("--dof", type=int, choices=(3, 6),
+                       help="model (default: 3 unless a coefficient or command needs 6)")
     ident.add_argument("--interval", type=float, default=2.0, help="shooting interval [s] (default 2)")
     ident.add_argument("--split", type=float, default=0.7,
                        help="fit on this leading fraction of the log, validate on the rest (1 = fit on all)")
@@ -84,7 +86,8 @@ def _identify(args) -> int:
         entries = result.entries()
         if not entries:
             raise AuvsymError("no coefficient is identifiable from this log; nothing written")
+        keys = ", ".join(e.key for e in entries)
         write_variant(args.out, args.vehicle, entries, name=args.name,
-                      description=f"{args.vehicle} with {', '.join(e.key for e in entries)} identified from {args.log.name}")
+                      description=f"{args.vehicle} with {keys} identified from {args.log.name}")
         print(f"wrote {args.out} ({', '.join(e.key for e in entries)}; base {args.vehicle})")
     return 0

@@ -74,7 +74,7 @@ class MissionLog:
     def __len__(self) -> int:
         return len(self.time)
 
-    def slice(self, start: float, stop: float) -> "MissionLog":
+    def slice(self, start: float, stop: float) -> MissionLog:
         """The samples with ``start <= time <= stop`` [s] (a new log)."""
         keep = (self.time >= start) & (self.time <= stop)
         if keep.sum() < 2:

@@ -134,7 +134,8 @@ def rollout_with_resets(model: Model, x0, inputs, time, p, values, mask) -> np.n
     p = np.asarray(p, dtype=float).reshape(-1, 1)
     fn = _cached("resets", model, steps)
     states = fn(np.asarray(x0, dtype=float), np.asarray(inputs, dtype=float)[:, :-1], np.diff(time).reshape(1, -1),
-                np.repeat(p, steps, axis=1), np.asarray(values, dtype=float)[:, :-1], np.asarray(mask, dtype=float)[:, :-1])
+                np.repeat(p, steps, axis=1), np.asarray(values, dtype=float)[:, :-1],
+                np.asarray(mask, dtype=float)[:, :-1])
     return np.hstack([np.asarray(x0, dtype=float).reshape(-1, 1), np.asarray(states)])
 
 

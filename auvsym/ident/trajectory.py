@@ -459,7 +459,7 @@ class _Problem:
                            shape=(nx * (N - 1), nx * N + k)).tocsr()[self.kept_defects]
         return r, g, per_channel, J, G
 
-    def _kkt(self, J, G, free) -> "_BorderedKKT":
+    def _kkt(self, J, G, free) -> _BorderedKKT:
         """The Gauss-Newton KKT system on the free variables, ordered node by node (block-banded)."""
         nx, N, k = self.nx, self.intervals, self.k
         Jf, Gf = J[:, free], G[:, free]
@@ -498,8 +498,8 @@ class _Problem:
         r, g, _, J, G = self.evaluate(w)
         penalty = 1.0
         success = False
-        iteration = 0
-        for iteration in range(1, max_iter + 1):
+        iterations = 0
+        for iterations in range(1, max_iter + 1):  # noqa: B007 (the count is reported)
             free = self.free.copy()
             theta = w[-k:]
             # Active set on the coefficient bounds: fix those at a bound that the step pushes outward.
@@ -513,9 +513,10 @@ class _Problem:
             penalty = max(penalty, 2.0 * float(np.abs(multipliers).max(initial=0.0)))
             # Far from the solution a Gauss-Newton step can throw the coefficients far out: cap the
             # change of any coefficient at half its table value per iteration.
-            step *= min(1.0, _MAX_RELATIVE_STEP / max(np.abs(step[-k:]).max(), 1e-300))
+            shrink = min(1.0, _MAX_RELATIVE_STEP / max(np.abs(step[-k:]).max(), 1e-300))
+            step *= shrink
             merit = 0.5 * r @ r + penalty * np.abs(g).sum()
-            slope = r @ (J @ step) - penalty * np.abs(g).sum()
+            slope = r @ (J @ step) - shrink * penalty * np.abs(g).sum()  # directional derivative of the merit
             alpha = 1.0
             while True:
                 trial = w + alpha * step
@@ -538,7 +539,7 @@ class _Problem:
                 success = bool(np.abs(g).max() < 1e-6)
                 break
         bar.close()
-        return {"w": w, "success": success, "iterations": iteration}
+        return {"w": w, "success": success, "iterations": iterations}
 
     def analyse(self, solution: dict, rel_tol: float, seconds: float) -> Identification:
         w = solution["w"]
@@ -578,7 +579,7 @@ class _Problem:
         data_share = 1.0 - posterior_rel_var / self.prior_std**2 if self.prior else np.ones(k)
         identifiable = data_rel_std < rel_tol
         lo, hi = self.theta_bounds
-        at_bound = (np.abs(theta - lo) < 1e-6 * np.maximum(1, np.abs(lo))) | (np.abs(theta - hi) < 1e-6 * np.maximum(1, np.abs(hi)))
+        at_bound = np.isclose(theta, lo, rtol=1e-6, atol=1e-6) | np.isclose(theta, hi, rtol=1e-6, atol=1e-6)
         rms = {}
         for c, name in enumerate(self.channels):
             used = per_channel[c] != 0
@@ -588,7 +589,8 @@ class _Problem:
         return Identification(
             names=self.names, values=values, prior_values=self.prior_values, std_errors=std, ci95=ci,
             correlation=correlation, data_relative_std=data_rel_std, singular_values=singular_values, rank=rank,
-            identifiable=identifiable, at_bound=at_bound, residual_rms=rms, variance_factor=variance_factor, data_share=np.clip(data_share, 0.0, 1.0),
+            identifiable=identifiable, at_bound=at_bound, residual_rms=rms, variance_factor=variance_factor,
+            data_share=np.clip(data_share, 0.0, 1.0),
             model=self.model, parameters=parameters, rel_tol=rel_tol, iterations=solution["iterations"],
             success=solution["success"], solve_seconds=seconds, source=self.log.source)
 

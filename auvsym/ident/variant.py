@@ -95,7 +95,7 @@ def write_variant(out: str | Path, base: str | Path, entries: list[FittedEntry],
                 "confidence": entry.confidence, "note": entry.note}
         overrides[entry.key] = item
         lines += ["", f"[{spec.group}.{entry.key}]"]
-        lines += [f"{field} = {json.dumps(item[field])}" for field in ("value", "units", "source", "confidence", "note")]
+        lines += [f"{name} = {json.dumps(item[name])}" for name in ("value", "units", "source", "confidence", "note")]
     base_vehicle.with_overrides(**overrides)  # validates values and physics before anything is written
     text = "\n".join(lines) + "\n"
     tomllib.loads(text)
