@@ -166,3 +166,18 @@ def test_log_vctt_column_drives_both_thrusters(tmp_path):
     assert list(log.actuators["n_vctt_fwd"]) == list(log.actuators["n_vctt_aft"]) == [1000.0, 1000.0]
     assert log.track["psi"][1] == pytest.approx(np.radians(370.0))  # unwrapped
     assert isinstance(log, MissionLog)
+
+
+def test_six_dof_turning_manoeuvre_identifies_yaw_terms(cavr):
+    model = auvsym.build_model(cavr, dof=6, current=False)
+    truth = {"Nrr": -180.0, "Nuudr": -7.0}
+    time, actuators = manoeuvre(90.0, rudder_deg=8.0)
+    x0 = np.zeros(12)
+    x0[0], x0[model.state_index("z")] = 1.5, 5.0
+    noise = {name: DEFAULT_NOISE[name] for name in ("z", "theta", "psi", "u")}
+    log = synthetic_log(model, model.param_values(cavr.with_overrides(**truth)), time, actuators, x0, noise, seed=6)
+    fit = identify(log, cavr, list(truth), model=model)
+    assert fit.success and fit.identifiable.all()
+    for i, name in enumerate(fit.names):
+        assert fit.ci95[i, 0] < truth[name] < fit.ci95[i, 1]
+    assert fit.residual_rms["psi"] == pytest.approx(DEFAULT_NOISE["psi"], rel=0.1)
