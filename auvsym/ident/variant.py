@@ -48,6 +48,10 @@ def confidence_from_ci(value: float, half_width: float) -> str:
     return "placeholder"
 
 
+def _fitted_title(title: str) -> str:
+    return title if title.endswith("(fitted)") else f"{title} (fitted)"
+
+
 def _base_reference(base: str | Path, out: Path) -> str:
     """How the variant names its base: the bundled name, or the base file's path relative to ``out``."""
     text = str(base)
@@ -84,7 +88,7 @@ def write_variant(out: str | Path, base: str | Path, entries: list[FittedEntry],
     specs = schema()
     lines = ["# Written by auvsym identification: fitted entries on top of the base vehicle.", "",
              "[vehicle]", f"name = {json.dumps(name)}", f"base = {json.dumps(_base_reference(base, out))}",
-             f"title = {json.dumps(title or f'{base_vehicle.title} (fitted)')}",
+             f"title = {json.dumps(title or _fitted_title(base_vehicle.title))}",
              f"description = {json.dumps(description or 'coefficients fitted by auvsym from measured data')}"]
     overrides = {}
     for entry in entries:
