@@ -256,7 +256,7 @@ def test_batch_matches_single_runs(model6):
     batch = simulate_batch(model6, commands, duration=10.0, initial_states=x0, currents=currents)
     for i in range(3):
         single = simulate(model6, commands, duration=10.0, current=Current.constant(*currents[i]),
-                          initial=dict(zip(model6.state_names, x0[i])))
+                          initial=dict(zip(model6.state_names, x0[i], strict=True)))
         np.testing.assert_allclose(batch.final_states[i], single.states[-1], rtol=1e-12, atol=1e-12)
 
 

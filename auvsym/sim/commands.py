@@ -194,7 +194,7 @@ def read_log(path: str | Path) -> Log:
             if len(row) != len(header):
                 raise LogError(f"{path}: row {row_number}: {len(row)} fields, the header has {len(header)}")
             values = {}
-            for name, cell in zip(header, row):
+            for name, cell in zip(header, row, strict=True):
                 cell = cell.strip()
                 if not cell:
                     if name == "time":

@@ -9,6 +9,8 @@ Rollouts are ``mapaccum`` blocks of that step, compiled with :func:`auvsym.codeg
 
 from __future__ import annotations
 
+import itertools
+
 import casadi as ca
 import numpy as np
 
@@ -57,7 +59,7 @@ def _profile(depth, rows):
     if not rows:
         return [0, 0, 0]
     out = [rows[0][1 + i] for i in range(3)]
-    for a, b in zip(rows[:-1], rows[1:]):
+    for a, b in itertools.pairwise(rows):
         span = _clip(depth, a[0], b[0]) - a[0]
         for i in range(3):
             out[i] = out[i] + (b[1 + i] - a[1 + i]) / (b[0] - a[0]) * span
@@ -102,7 +104,7 @@ def closed_loop_step(model, n_waypoints: int = 0, n_profile: int = 0) -> ca.Func
     zero = ca.SX(0)
     state = lambda name: X.get(name, zero)  # noqa: E731 (3DOF has no v, r, psi, ...)
     kin = ca.Function("kin", [cm.x], [cm.xdot[n_nu:]])
-    rates = dict(zip(model.state_names[n_nu:], ca.vertsplit(kin(x))))
+    rates = dict(zip(model.state_names[n_nu:], ca.vertsplit(kin(x)), strict=True))
     z_rate = rates["z"]
     psi_rate = rates.get("psi", zero)
     dt = G["dt"]

@@ -38,7 +38,7 @@ def plot_result(result, title: str = "auvsym simulation") -> dict:
     if "psi" in result.state_names:
         rows.append(("heading_deg", "heading [deg]", "heading_cmd"))
     motion, axes = _figure(len(rows), title)
-    for ax, (column, label, command) in zip(axes, rows):
+    for ax, (column, label, command) in zip(axes, rows, strict=True):
         ax.plot(t, result[column], label="model")
         if command in result.given_commands:
             goal = result[f"cmd_{command}"]
@@ -54,7 +54,7 @@ def plot_result(result, title: str = "auvsym simulation") -> dict:
     axes[-1].set_xlabel("time [s]")
     actuators = [n for n in result.input_names if not n.startswith("current_")]
     act_fig, act_axes = _figure(len(actuators), f"{title}: actuators (after saturation)")
-    for ax, name in zip(act_axes, actuators):
+    for ax, name in zip(act_axes, actuators, strict=True):
         value = result[name]
         ax.plot(t, np.degrees(value) if name.startswith("delta") else value)
         ax.set_ylabel(f"{name} [{'deg' if name.startswith('delta') else 'RPM'}]", fontsize=8)

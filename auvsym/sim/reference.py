@@ -51,15 +51,16 @@ def reference_rollout(model, x0, z0, commands, params, settings):
     """
     if len(settings) != len(setting_names(len(model.velocity_names), 0, 0)):
         raise ValueError("the numpy reference loop supports no waypoints or current depth profile")
-    g = dict(zip(SETTING_NAMES, map(float, settings)))  # it solves with the mass matrix itself (Model.rhs)
+    # settings also hold the inverse mass matrix, unused here: it solves with the mass matrix itself (Model.rhs)
+    g = dict(zip(SETTING_NAMES, map(float, settings), strict=False))
     names = model.state_names
     si = {n: i for i, n in enumerate(names)}
     n_steps = commands.shape[1]
     X = np.empty((len(names), n_steps))
     Z = np.empty((len(CONTROLLER_NAMES), n_steps))
     U = np.empty((len(model.input_names), n_steps))
-    x, z = np.array(x0, dtype=float), dict(zip(CONTROLLER_NAMES, map(float, z0)))
-    pv = dict(zip(model.param_names, params))
+    x, z = np.array(x0, dtype=float), dict(zip(CONTROLLER_NAMES, map(float, z0), strict=True))
+    pv = dict(zip(model.param_names, params, strict=True))
     ff_gain = math.sqrt(-pv["Xuu"] / pv["c_prop"])
     dt = g["dt"]
     n_nu = len(model.velocity_names)
@@ -68,9 +69,9 @@ def reference_rollout(model, x0, z0, commands, params, settings):
         return x[si[name]] if name in si else 0.0
 
     for k in range(n_steps):
-        c = dict(zip(COMMAND_NAMES, commands[:, k]))
+        c = dict(zip(COMMAND_NAMES, commands[:, k], strict=True))
         rates = model.rhs(x, np.zeros(len(model.input_names)), params)[n_nu:]  # kinematics: inputs don't enter
-        kin = dict(zip(names[n_nu:], rates))
+        kin = dict(zip(names[n_nu:], rates, strict=True))
         u_fwd = s("u")
         # depth
         sample = z["phase_depth"] < 0.5

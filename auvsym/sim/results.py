@@ -113,7 +113,7 @@ class SimResult:
 
     @property
     def final_state(self) -> dict[str, float]:
-        return dict(zip(self.state_names, map(float, self.states[-1])))
+        return dict(zip(self.state_names, map(float, self.states[-1]), strict=True))
 
     # ------------------------------------------------------------------ statistics
     def compare(self, log: Log | None = None) -> dict[str, dict[str, float]]:

@@ -331,7 +331,7 @@ def simulate(model, mission_or_commands=None, *, duration: float | None = None, 
             if np.any(bad):
                 j = int(np.argmax(bad))
                 end = lo + j  # keep the last good state (index end); step end -> end + 1 blew up
-                state = ", ".join(f"{n}={v:.4g}" for n, v in zip(model.state_names, xb[:, j]))
+                state = ", ".join(f"{n}={v:.4g}" for n, v in zip(model.state_names, xb[:, j], strict=True))
                 message = (f"simulation diverged at t = {(end + 1) * dt_:.4g} s: {state}; "
                            f"results kept up to t = {end * dt_:.4g} s")
                 status = "diverged"
@@ -442,7 +442,7 @@ def _autopilot_rows(settings) -> set:
     """Command rows whose actuator an autopilot drives in this run (settings vector ``g``)."""
     from .loop import SETTING_NAMES
 
-    g = dict(zip(SETTING_NAMES, settings))
+    g = dict(zip(SETTING_NAMES, settings, strict=False))  # settings go on with mass-matrix and waypoint rows
     flags = {"delta_s": "fin_law", "n_vctt_fwd": "vctt_law", "n_vctt_aft": "vctt_law", "delta_r": "rudder_on",
              "n_hctt_fwd": "hctt_on", "n_hctt_aft": "hctt_on", "n_prop": "speed_on"}
     return {row for row, flag in flags.items() if g[flag] > 0.5}
@@ -450,7 +450,7 @@ def _autopilot_rows(settings) -> set:
 
 def _apply_controller(controller, model, t, x, columns, driven, setup) -> None:
     """Call a Python controller at time ``t`` and hold its outputs in the command ``columns`` (in place)."""
-    outputs = controller(t, dict(zip(model.state_names, map(float, x))))
+    outputs = controller(t, dict(zip(model.state_names, map(float, x), strict=True)))
     for name, value in dict(outputs or {}).items():
         if name not in model.actuator_names:
             raise ValueError(f"controller returned {name!r}, not an actuator of this model; actuators: "
