@@ -18,11 +18,14 @@ equations linearly). The stern-plane force is ``Z_uu_ds u^2 delta_s``, so its au
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import control
 import numpy as np
 
+from ..model import Model
+from .operating_point import OperatingPoint
 from .state_space import jacobian_function, linear_states, linearize
 
 __all__ = ["VERTICAL_STATES", "DepthAuthority", "modes", "controllability", "vctt_force_columns",
@@ -35,6 +38,11 @@ VERTICAL_STATES = ("w", "q", "z", "theta")
 
 def modes(sys: control.StateSpace) -> list[dict]:
     """Eigenvalues of ``sys.A`` with natural frequency, damping ratio and time constant.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        A linear model, e.g. from :func:`auvsym.linearize` (A of shape (n, n)).
 
     Returns
     -------
@@ -50,7 +58,8 @@ def modes(sys: control.StateSpace) -> list[dict]:
     return out
 
 
-def controllability(sys: control.StateSpace, inputs, states=VERTICAL_STATES, scale=None) -> dict:
+def controllability(sys: control.StateSpace, inputs: Sequence[str], states: Sequence[str] = VERTICAL_STATES,
+                    scale: Mapping[str, float] | None = None) -> dict:
     """Controllability of the subsystem ``states`` from the inputs ``inputs``.
 
     Parameters
@@ -81,11 +90,29 @@ def controllability(sys: control.StateSpace, inputs, states=VERTICAL_STATES, sca
     return {"rank": rank, "full": rank == len(states), "sigma_min": float(sigma[len(states) - 1])}
 
 
-def vctt_force_columns(model, op) -> np.ndarray:
+def vctt_force_columns(model: Model, op: OperatingPoint) -> np.ndarray:
     """df/dF of the two VCTTs commanded together (pure heave force), per N of total force, shape (n_x,).
 
     The thrust enters the equations linearly, so ``df/dn / (dF/dn)`` evaluated at any n > 0 is the
     exact force column, even at trims where the VCTTs are off (n0 = 0, where df/dn = 0).
+
+    Parameters
+    ----------
+    model : Model
+        A model with VCTT inputs (``inputs="actuators"`` or ``"both"``) and ``k_down > 0``.
+    op : OperatingPoint
+        Trim of ``model`` the column is evaluated at.
+
+    Returns
+    -------
+    ndarray, shape (n_x,)
+        d(x_dot)/dF in ``model.state_names`` order, per N: [m/s^2] and [rad/s^2] in the velocity rows,
+        0 in the kinematic rows (the force does not enter them).
+
+    Raises
+    ------
+    ValueError
+        The model has no VCTTs.
     """
     if "n_vctt_fwd" not in model.input_names or not model.vehicle["k_down"] > 0:
         raise ValueError(f"vehicle {model.vehicle.name} has no vertical CTTs (k_down = 0 or inputs without "
@@ -101,8 +128,18 @@ def vctt_force_columns(model, op) -> np.ndarray:
     return 0.5 * (B[:, model.input_index("n_vctt_fwd")] + B[:, model.input_index("n_vctt_aft")]) / slope
 
 
-def depth_plants(model, op, sys: control.StateSpace | None = None) -> dict[str, control.StateSpace]:
+def depth_plants(model: Model, op: OperatingPoint,
+                 sys: control.StateSpace | None = None) -> dict[str, control.StateSpace]:
     """SISO depth plants at ``op``: stern plane [rad] -> depth [m] and VCTT pair force [N] -> depth [m].
+
+    Parameters
+    ----------
+    model : Model
+        A model with stern plane and VCTT inputs.
+    op : OperatingPoint
+        Trim of ``model``.
+    sys : control.StateSpace, optional
+        ``linearize(model, op)``, if already at hand.
 
     Returns
     -------
@@ -192,17 +229,24 @@ def _steady_depth_rate(plant) -> float:
         return np.inf
 
 
-def depth_authority(model, op, omega: float = 0.1, sys=None) -> DepthAuthority:
+def depth_authority(model: Model, op: OperatingPoint, omega: float = 0.1,
+                    sys: control.StateSpace | None = None) -> DepthAuthority:
     """Stern-plane and VCTT depth authority at ``op`` (see the module docstring for the definition).
 
     Parameters
     ----------
     model : Model
+        A model with stern plane and VCTT inputs.
     op : OperatingPoint
+        Trim of ``model``.
     omega : float
         Evaluation frequency [rad/s] (default 0.1: a 60 s period, the scale of depth changes).
     sys : control.StateSpace, optional
         ``linearize(model, op)``, if already at hand.
+
+    Returns
+    -------
+    DepthAuthority
     """
     plants = depth_plants(model, op, sys)
     fin_scale, force_scale = _full_scale(model)
@@ -220,8 +264,25 @@ def depth_authority(model, op, omega: float = 0.1, sys=None) -> DepthAuthority:
         vctt_rate=_steady_depth_rate(plants["vctt_force"]) * force_scale)
 
 
-def authority_sweep(model, ops, systems=None, omega: float = 0.1) -> list[DepthAuthority]:
-    """:func:`depth_authority` at each operating point (``systems`` from :func:`linearize_sweep`, optional)."""
+def authority_sweep(model: Model, ops: Sequence[OperatingPoint],
+                    systems: Sequence[control.StateSpace] | None = None, omega: float = 0.1) -> list[DepthAuthority]:
+    """:func:`depth_authority` at each operating point.
+
+    Parameters
+    ----------
+    model : Model
+        A model with stern plane and VCTT inputs.
+    ops : sequence of OperatingPoint, length n
+        Trims of ``model``, e.g. from :func:`auvsym.linear.trim_sweep`.
+    systems : sequence of control.StateSpace, length n, optional
+        The linear models at ``ops`` (from :func:`auvsym.linear.linearize_sweep`), if already at hand.
+    omega : float
+        Evaluation frequency [rad/s].
+
+    Returns
+    -------
+    list of DepthAuthority, length n
+    """
     systems = systems or [None] * len(ops)
     return [depth_authority(model, op, omega, sys) for op, sys in zip(ops, systems, strict=True)]
 

@@ -17,9 +17,11 @@ from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..codegen import casadi_functions
 from ..errors import AuvsymError
+from ..model import Model
 
 __all__ = ["ACTUATOR_SETS", "OperatingPoint", "TrimInfeasibleError", "trim", "trim_sweep", "actuator_limits"]
 
@@ -91,11 +93,33 @@ class OperatingPoint:
     binding: tuple[str, ...] = ()
 
     def state(self, name: str) -> float:
-        """Value of one state [SI]."""
+        """Value of one state at the trim.
+
+        Parameters
+        ----------
+        name : str
+            One of ``model.state_names``, e.g. ``"theta"``.
+
+        Returns
+        -------
+        float
+            The value in SI units [m/s, rad/s, m, rad].
+        """
         return float(self.x[self.model.state_index(name)])
 
     def input(self, name: str) -> float:
-        """Value of one input [SI, RPM]."""
+        """Value of one input at the trim.
+
+        Parameters
+        ----------
+        name : str
+            One of ``model.input_names``, e.g. ``"delta_s"`` or ``"current_x"``.
+
+        Returns
+        -------
+        float
+            The value [RPM, rad, m/s].
+        """
         return float(self.u[self.model.input_index(name)])
 
     def summary(self) -> dict[str, float]:
@@ -112,8 +136,20 @@ class OperatingPoint:
         return out
 
 
-def actuator_limits(model) -> dict[str, tuple[float, float]]:
-    """(min, max) of each actuator input of ``model`` [RPM, rad], from the vehicle table."""
+def actuator_limits(model: Model) -> dict[str, tuple[float, float]]:
+    """(min, max) of each actuator input of ``model`` [RPM, rad], from the vehicle table.
+
+    Parameters
+    ----------
+    model : Model
+        Its ``vehicle`` gives ``n_prop_range``, ``stern_max``, ``rudder_max``, ``n_vctt_range`` and
+        ``n_hctt_range``.
+
+    Returns
+    -------
+    dict of str -> (float, float)
+        Limits by name of ``model.actuator_names``; a fin limit ``delta_max`` becomes ``(-delta_max, delta_max)``.
+    """
     out = {}
     for name in model.actuator_names:
         value = model.vehicle[_LIMIT_KEYS[name]]
@@ -332,8 +368,8 @@ def _problem(model, actuators, weights) -> _TrimProblem:
 _PROBLEMS_BY_ID: dict[int, dict] = {}
 
 
-def trim(model, speed: float, depth: float = 10.0, *, turn_rate: float = 0.0, actuators: str = "both",
-         weights: dict[str, float] | None = None, current=None, params=None,
+def trim(model: Model, speed: float, depth: float = 10.0, *, turn_rate: float = 0.0, actuators: str = "both",
+         weights: dict[str, float] | None = None, current: ArrayLike | None = None, params: ArrayLike | None = None,
          allow_infeasible: bool = False) -> OperatingPoint:
     """Trim ``model`` for a steady forward speed, depth and (6DOF) turn rate within the actuator limits.
 
@@ -352,10 +388,10 @@ def trim(model, speed: float, depth: float = 10.0, *, turn_rate: float = 0.0, ac
     weights : dict, optional
         Weight of each actuator in the effort ``sum w_i (a_i / a_max_i)^2`` (default 1, propeller 1e-3).
         E.g. ``{"n_vctt_fwd": 10, "n_vctt_aft": 10}`` prefers the fins.
-    current : array_like, optional
-        NED current [m/s] in ``model.current_names`` order (default zero).
-    params : array_like, optional
-        Model parameters (default ``model.param_values()``).
+    current : array_like, shape (n_current,), optional
+        NED current [m/s] in ``model.current_names`` order (3 entries 6DOF, 2 entries 3DOF; default zero).
+    params : array_like, shape (n_p,), optional
+        Model parameters in ``model.param_names`` order (default ``model.param_values()``).
     allow_infeasible : bool
         Return the closest point (``feasible`` False) instead of raising.
 
@@ -387,7 +423,7 @@ def trim(model, speed: float, depth: float = 10.0, *, turn_rate: float = 0.0, ac
     return op
 
 
-def trim_sweep(model, speeds, depth: float = 10.0, *, actuators: str = "both",
+def trim_sweep(model: Model, speeds: ArrayLike, depth: float = 10.0, *, actuators: str = "both",
                weights: dict[str, float] | None = None, progress: bool = False,
                batch: bool = True) -> list[OperatingPoint]:
     """Trim at each speed.
@@ -400,11 +436,14 @@ def trim_sweep(model, speeds, depth: float = 10.0, *, actuators: str = "both",
     Parameters
     ----------
     model : Model
+        From :func:`auvsym.build_model`, as for :func:`trim`.
     speeds : array_like, shape (n,)
-        Surge speeds [m/s].
+        Surge speeds [m/s], each finite and >= 0.
     depth : float
         Depth [m, NED].
-    actuators, weights
+    actuators : {"fins", "ctt", "both"}
+        As in :func:`trim`.
+    weights : dict, optional
         As in :func:`trim`.
     progress : bool
         Show a tqdm progress bar (sequential solves).

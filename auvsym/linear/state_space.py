@@ -10,12 +10,16 @@ Outputs are depth z [m], pitch theta [rad], heading psi [rad] (6DOF) and speed u
 from __future__ import annotations
 
 import weakref
+from collections.abc import Sequence
 
 import casadi as ca
 import control
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..codegen import casadi_functions, compile_function
+from ..model import Model
+from .operating_point import OperatingPoint
 
 __all__ = ["OUTPUTS", "linearize", "linearize_sweep", "linear_states", "jacobian_function"]
 
@@ -25,14 +29,21 @@ OUTPUTS = {"depth": "z", "pitch": "theta", "heading": "psi", "speed": "u"}
 _JACOBIANS: dict[int, ca.Function] = {}
 
 
-def jacobian_function(model, compiled: bool = False) -> ca.Function:
+def jacobian_function(model: Model, compiled: bool = False) -> ca.Function:
     """The model's CasADi ``jacobians(x, u, p) -> (A, B)``, built once per model (optionally compiled to C).
 
     Parameters
     ----------
     model : Model
+        From :func:`auvsym.build_model`; the function is cached for the life of this object.
     compiled : bool
         Generate and compile C with :func:`auvsym.codegen.compile_function` (faster per call).
+
+    Returns
+    -------
+    casadi.Function
+        ``(x (n_x,), u (n_u,), p (n_p,)) -> (A (n_x, n_x), B (n_x, n_u))``, in the model's state, input
+        and parameter orders.
     """
     key = id(model) * 2 + bool(compiled)
     if key not in _JACOBIANS:
@@ -42,12 +53,24 @@ def jacobian_function(model, compiled: bool = False) -> ca.Function:
     return _JACOBIANS[key]
 
 
-def linear_states(model) -> list[str]:
-    """Names of the linear model's states: ``model.state_names`` without the inert roll states."""
+def linear_states(model: Model) -> list[str]:
+    """Names of the linear model's states: ``model.state_names`` without the inert roll states.
+
+    Parameters
+    ----------
+    model : Model
+        From :func:`auvsym.build_model`.
+
+    Returns
+    -------
+    list of str
+        10 names for the roll-locked 6DOF model, 6 for the 3DOF model.
+    """
     return [n for n in model.state_names if n not in model.inert_states]
 
 
-def linearize(model, op, *, inputs=None, params=None, compiled: bool = False) -> control.StateSpace:
+def linearize(model: Model, op: OperatingPoint, *, inputs: Sequence[str] | None = None,
+              params: ArrayLike | None = None, compiled: bool = False) -> control.StateSpace:
     """Linearise ``model`` about the trim point ``op``: d(dx)/dt = A dx + B du, dy = C dx.
 
     Parameters
@@ -58,8 +81,8 @@ def linearize(model, op, *, inputs=None, params=None, compiled: bool = False) ->
         From :func:`auvsym.trim`.
     inputs : sequence of str, optional
         Input names to keep (default: the actuators, ``model.actuator_names``; currents may be added).
-    params : array_like, optional
-        Model parameters (default ``model.param_values()``).
+    params : array_like, shape (n_p,), optional
+        Model parameters in ``model.param_names`` order (default ``model.param_values()``).
     compiled : bool
         Evaluate the Jacobians with compiled C.
 
@@ -73,13 +96,16 @@ def linearize(model, op, *, inputs=None, params=None, compiled: bool = False) ->
     return _state_space(model, A, B, inputs, _system_name(model, op))
 
 
-def linearize_sweep(model, ops, *, inputs=None, compiled: bool = False) -> list[control.StateSpace]:
+def linearize_sweep(model: Model, ops: Sequence[OperatingPoint], *, inputs: Sequence[str] | None = None,
+                    compiled: bool = False) -> list[control.StateSpace]:
     """Linear models at many trim points, with all Jacobians evaluated in one mapped CasADi call.
 
     Parameters
     ----------
     model : Model
-    ops : sequence of OperatingPoint
+        The model the points are trims of (its default parameters are used).
+    ops : sequence of OperatingPoint, length n
+        From :func:`auvsym.linear.trim_sweep` or :func:`auvsym.trim`.
     inputs : sequence of str, optional
         As in :func:`linearize`.
     compiled : bool

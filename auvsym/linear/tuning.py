@@ -24,14 +24,17 @@ out of the design and is present in the nonlinear verification).
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 
 import control
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import AuvsymError
+from ..model import Model
 from ._rollout import closed_loop_rollout
-from .operating_point import actuator_limits, trim
+from .operating_point import OperatingPoint, actuator_limits, trim
 from .state_space import linearize
 
 __all__ = ["CONTROLLERS", "PidSpec", "PidDesign", "NonlinearStep", "depth_plant", "pid_loop", "tune_pid",
@@ -191,8 +194,24 @@ def _check_controller(controller):
         raise ValueError(f"controller={controller!r} is not one of {tuple(CONTROLLERS)}")
 
 
-def depth_plant(model, op, controller: str) -> control.StateSpace:
-    """SISO plant command -> depth [m] at ``op`` (vertical-plane states w, q, z, theta)."""
+def depth_plant(model: Model, op: OperatingPoint, controller: str) -> control.StateSpace:
+    """SISO plant command -> depth [m] at ``op`` (vertical-plane states w, q, z, theta).
+
+    Parameters
+    ----------
+    model : Model
+        A model with the actuators ``controller`` uses.
+    op : OperatingPoint
+        Trim of ``model``.
+    controller : {"fins", "vctt", "combined"}
+        Which command drives the plant: stern plane [rad], common VCTT command [RPM], or the combined
+        fraction of full scale [-] (see the module docstring).
+
+    Returns
+    -------
+    control.StateSpace
+        4 states (w, q, z, theta), input ``command``, output ``depth`` [m].
+    """
     _check_controller(controller)
     sys = linearize(model, op)
     keep = [sys.state_labels.index(s) for s in _DESIGN_STATES]
@@ -204,8 +223,18 @@ def depth_plant(model, op, controller: str) -> control.StateSpace:
     return control.ss(A, B, C, 0, states=list(_DESIGN_STATES), inputs=["command"], outputs=["depth"])
 
 
-def pid_loop(plant, kp, ki, kd, tf):
+def pid_loop(plant: control.StateSpace, kp: float, ki: float, kd: float,
+             tf: float) -> tuple[control.StateSpace, control.StateSpace, control.StateSpace]:
     """Loop transfer ``L = C G`` and the closed-loop responses of the 2-DOF PID, as StateSpace.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        SISO command -> depth [m], e.g. from :func:`depth_plant`.
+    kp, ki, kd : float
+        Proportional [units/m], integral [units/(m s)] and derivative [units s/m] gains.
+    tf : float
+        Time constant of the derivative filter [s], > 0.
 
     Returns
     -------
@@ -239,10 +268,25 @@ def _performance(plant, kp, ki, kd, tf, spec):
             "peak": peak}
 
 
-def step_metrics(t, y, final):
+def step_metrics(t: ArrayLike, y: ArrayLike, final: float) -> tuple[float, float]:
     """Overshoot [fraction] and 2 % settling time [s] of a step response ``y(t)`` towards ``final``.
 
     Settling is inf when the response is still outside the band at the end of ``t``.
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        Increasing sample times [s].
+    y : array_like, shape (n,)
+        Response at ``t`` (same unit as ``final``), measured from its initial value.
+    final : float
+        The value the step goes to (non-zero); overshoot and the 2 % band are fractions of it.
+
+    Returns
+    -------
+    overshoot, settling_time : float
+        Largest excursion beyond ``final`` [fraction of it, >= 0]; first time after which ``y`` stays
+        within 2 % of ``final`` [s].
     """
     err = (np.asarray(y) - final) / final
     overshoot = max(0.0, float(np.max(err)))
@@ -306,15 +350,16 @@ def _trim_for(model, controller, speed, depth, op):
     return trim(model, speed, depth, actuators=CONTROLLERS[controller][0])
 
 
-def tune_pid(model, speed: float | None = None, controller: str = "vctt", *, depth: float = 10.0,
-             spec: PidSpec | None = None, op=None) -> PidDesign:
+def tune_pid(model: Model, speed: float | None = None, controller: str = "vctt", *, depth: float = 10.0,
+             spec: PidSpec | None = None, op: OperatingPoint | None = None) -> PidDesign:
     """Design a depth PID on the linear model at one speed.
 
     Parameters
     ----------
     model : Model
-    speed : float
-        Trim speed [m/s] (ignored when ``op`` is given).
+        A model with the actuators ``controller`` uses (3DOF or 6DOF).
+    speed : float, optional
+        Trim speed [m/s] (ignored when ``op`` is given; one of the two is required).
     controller : {"fins", "vctt", "combined"}
         See the module docstring.
     depth : float
@@ -401,11 +446,34 @@ def _design(controller, gains, perf, headroom, op, plant, spec):
                      perf["overshoot"], perf["settling"], perf["peak"], headroom, op, plant, spec)
 
 
-def evaluate_gains(model, gains, controller: str, *, speed: float | None = None, depth: float = 10.0,
-                   tf: float = 0.1, op=None, spec: PidSpec | None = None) -> PidDesign | None:
+def evaluate_gains(model: Model, gains: Sequence[float], controller: str, *, speed: float | None = None,
+                   depth: float = 10.0, tf: float = 0.1, op: OperatingPoint | None = None,
+                   spec: PidSpec | None = None) -> PidDesign | None:
     """Margins and linear step metrics of given gains (e.g. the seed's) on the same linear model.
 
-    Returns None if the closed loop is unstable.
+    Parameters
+    ----------
+    model : Model
+        A model with the actuators ``controller`` uses.
+    gains : sequence of float, length 3
+        (Kp, Ki, Kd) in the controller's units (:data:`CONTROLLERS`, e.g. RPM/m for "vctt").
+    controller : {"fins", "vctt", "combined"}
+        See the module docstring.
+    speed : float, optional
+        Trim speed [m/s] (ignored when ``op`` is given).
+    depth : float
+        Trim depth [m].
+    tf : float
+        Derivative filter time constant [s].
+    op : OperatingPoint, optional
+        Trim point to use instead of trimming with the controller's actuator set.
+    spec : PidSpec, optional
+        Only its ``step`` is used (for the peak command); default :class:`PidSpec`.
+
+    Returns
+    -------
+    PidDesign or None
+        None if the closed loop is unstable. The design's ``nonlinear`` is None (not verified).
     """
     spec = spec or PidSpec()
     op = _trim_for(model, controller, speed, depth, op)
@@ -417,14 +485,44 @@ def evaluate_gains(model, gains, controller: str, *, speed: float | None = None,
     return _design(controller, (*gains, tf), perf, headroom, op, plant, spec)
 
 
-def tune_schedule(model, speeds, controller: str = "vctt", *, depth: float = 10.0,
+def tune_schedule(model: Model, speeds: Iterable[float], controller: str = "vctt", *, depth: float = 10.0,
                   spec: PidSpec | None = None) -> list[PidDesign]:
-    """A gain schedule: :func:`tune_pid` at each speed [m/s] (raises where a speed has no design)."""
+    """A gain schedule: :func:`tune_pid` at each speed (raises where a speed has no design).
+
+    Parameters
+    ----------
+    model : Model
+        A model with the actuators ``controller`` uses.
+    speeds : iterable of float, length n
+        Trim speeds [m/s].
+    controller : {"fins", "vctt", "combined"}
+        See the module docstring.
+    depth : float
+        Trim depth [m].
+    spec : PidSpec, optional
+        Targets, as in :func:`tune_pid`.
+
+    Returns
+    -------
+    list of PidDesign, length n
+    """
     return [tune_pid(model, float(s), controller, depth=depth, spec=spec) for s in speeds]
 
 
-def seed_gains(model, controller: str) -> tuple[float, float, float]:
-    """The vehicle table's gains: ``vctt_Kp/Ki/Kd`` (seed Table 8.2) or ``dive_Kp/Ki/Kd`` (placeholders)."""
+def seed_gains(model: Model, controller: str) -> tuple[float, float, float]:
+    """The vehicle table's gains: ``vctt_Kp/Ki/Kd`` (seed Table 8.2) or ``dive_Kp/Ki/Kd`` (placeholders).
+
+    Parameters
+    ----------
+    model : Model
+        Its ``vehicle`` holds the gains.
+    controller : {"fins", "vctt"}
+        "vctt" gives RPM/m gains, "fins" rad/m; "combined" has no table gains (ValueError).
+
+    Returns
+    -------
+    (Kp, Ki, Kd) : tuple of float
+    """
     _check_controller(controller)
     if controller == "combined":
         raise ValueError("the seed gives no gains for a combined controller; use 'fins' or 'vctt'")
@@ -433,20 +531,26 @@ def seed_gains(model, controller: str) -> tuple[float, float, float]:
     return v[f"{prefix}_Kp"], v[f"{prefix}_Ki"], v[f"{prefix}_Kd"]
 
 
-def nonlinear_step(model, design: PidDesign, *, step: float | None = None, duration: float | None = None,
+def nonlinear_step(model: Model, design: PidDesign, *, step: float | None = None, duration: float | None = None,
                    dt: float = 0.05) -> NonlinearStep:
     """Closed-loop depth step of ``design`` on the nonlinear model (RK4, discrete PID at ``dt``).
 
     Parameters
     ----------
     model : Model
+        The model ``design.op`` is a trim of.
     design : PidDesign
+        From :func:`tune_pid` or :func:`evaluate_gains`.
     step : float, optional
         Reference step [m] (default ``design.spec.step``).
     duration : float, optional
-        Horizon [s] (default 3 x the linear settling time, at least 60 s).
+        Horizon [s] (default twice the linear settling time, at least 60 s, rounded up to 100 s).
     dt : float
         Integration and controller sample step [s].
+
+    Returns
+    -------
+    NonlinearStep
     """
     step = design.spec.step if step is None else step
     if duration is None:
