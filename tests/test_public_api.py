@@ -13,7 +13,7 @@ import auvsym
 
 ROOT = Path(__file__).resolve().parents[1]
 MODULES = ["auvsym", "auvsym.analysis", "auvsym.analysis.reynolds", "auvsym.analysis.sensitivity", "auvsym.docs",
-           "auvsym.io", "auvsym.errors", "auvsym.units"]
+           "auvsym.io", "auvsym.errors", "auvsym.units", "auvsym.linear", "auvsym.sim"]
 
 
 def _public_objects():

@@ -37,6 +37,8 @@ from dataclasses import asdict, dataclass, fields, replace
 import casadi as ca
 import numpy as np
 
+from ..vehicle import Vehicle
+
 __all__ = ["AutopilotConfig", "DEPTH_CONTROLS", "HEADING_CONTROLS", "pid", "speed_weight", "wrap_angle"]
 
 _TABLE_GAINS = ("dive_Kp", "dive_Ki", "dive_Kd", "vctt_Kp", "vctt_Ki", "vctt_Kd", "prestero_Kp_theta",
@@ -95,17 +97,37 @@ class AutopilotConfig:
 
     @classmethod
     def from_dict(cls, values: dict) -> AutopilotConfig:
-        """Build from a mapping (mission file); unknown keys are an error naming the allowed ones."""
+        """Build from a mapping (mission file); unknown keys are an error naming the allowed ones.
+
+        Parameters
+        ----------
+        values : dict
+            Field name -> value, in the fields' units (SI: rad, m, s, RPM, Hz).
+        """
         names = {f.name for f in fields(cls)}
         unknown = sorted(set(values) - names)
         if unknown:
             raise ValueError(f"unknown autopilot setting(s) {', '.join(unknown)}; allowed: {', '.join(sorted(names))}")
         return cls(**values)
 
-    def resolved(self, vehicle) -> AutopilotConfig:
+    def resolved(self, vehicle: Vehicle) -> AutopilotConfig:
         """Fill vehicle-table gains and the default control choices from ``vehicle``.
 
-        Raises ``ValueError`` naming the gain when the chosen law needs one neither given nor in the table.
+        Parameters
+        ----------
+        vehicle : Vehicle
+            Gives the ``dive_*``, ``vctt_*`` and ``prestero_*`` gains left ``None`` here and, through its
+            CTT thrust coefficients, the default ``depth_control`` and ``heading_control``.
+
+        Returns
+        -------
+        AutopilotConfig
+            A copy with no ``None`` left among the choices and the gains the chosen laws use.
+
+        Raises
+        ------
+        ValueError
+            The chosen law needs a gain neither given nor in the table (the message names it).
         """
         filled = {k: (vehicle.get(k) if getattr(self, k) is None else getattr(self, k)) for k in _TABLE_GAINS}
         has_vctt = float(vehicle.get("k_down", 0.0)) > 0 or float(vehicle.get("k_up", 0.0)) > 0
@@ -123,6 +145,7 @@ class AutopilotConfig:
         return replace(self, **filled)
 
     def as_dict(self) -> dict:
+        """Every field by name (the inverse of :meth:`from_dict`)."""
         return asdict(self)
 
 

@@ -84,6 +84,7 @@ class Schedule:
 
     @classmethod
     def constant(cls, value: float) -> Schedule:
+        """A channel held at ``value`` (user unit: RPM, m, deg, m/s) from t = 0 on (one sample)."""
         return cls(np.array([0.0]), np.array([float(value)]))
 
     def sample(self, t: np.ndarray) -> np.ndarray:
@@ -157,6 +158,15 @@ class Log:
 
 def read_log(path: str | Path) -> Log:
     """Parse a CSV mission log (see the module docstring for the contract).
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file (UTF-8): a header row with ``time`` [s] and command or track columns in user units.
+
+    Returns
+    -------
+    Log
 
     Raises
     ------

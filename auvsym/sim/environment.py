@@ -58,6 +58,13 @@ class Current:
 
     @classmethod
     def constant(cls, north: float = 0.0, east: float = 0.0, down: float = 0.0) -> Current:
+        """A current constant in time and depth.
+
+        Parameters
+        ----------
+        north, east, down : float
+            NED components [m/s] (3DOF models: ``east`` must be 0).
+        """
         return cls(velocities=[north, east, down])
 
     @property

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["Waypoints", "EARTH_RADIUS", "latlon_to_ned", "los_guidance"]
 
@@ -49,8 +50,16 @@ class Waypoints:
         object.__setattr__(self, "points", points)
 
     @classmethod
-    def from_latlon(cls, latlon_depth, origin=None) -> Waypoints:
-        """From rows of (latitude [deg], longitude [deg], depth [m]); origin (lat, lon) default: the first row."""
+    def from_latlon(cls, latlon_depth: ArrayLike, origin: tuple[float, float] | None = None) -> Waypoints:
+        """Waypoints from latitude and longitude, by a flat-earth projection (:func:`latlon_to_ned`).
+
+        Parameters
+        ----------
+        latlon_depth : array_like, shape (n, 3)
+            Rows of (latitude [deg], longitude [deg], depth [m, positive down]).
+        origin : (float, float), optional
+            (latitude, longitude) [deg] of the local NED origin; default the first row.
+        """
         rows = np.atleast_2d(np.asarray(latlon_depth, dtype=float))
         if rows.shape[1] != 3:
             raise ValueError("lat/lon waypoints need rows of (latitude_deg, longitude_deg, depth_m)")

@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import AuvsymError
+from ..model import Model
 from .autopilots import AutopilotConfig
 from .commands import Log, as_schedules, read_log
 from .environment import Current
@@ -67,8 +68,14 @@ class Mission:
     title: str = ""
     origin: str = "<memory>"
 
-    def build_model(self, vehicle_name: str | None = None):
-        """Load the vehicle (``vehicle_name`` overrides the file) and build the model."""
+    def build_model(self, vehicle_name: str | None = None) -> Model:
+        """Load the vehicle and build the model (``dof`` and ``model_options`` of the mission).
+
+        Parameters
+        ----------
+        vehicle_name : str, optional
+            Bundled vehicle name or TOML path (relative to the mission file) overriding :attr:`vehicle`.
+        """
         from .. import build_model, load_vehicle
 
         name = vehicle_name or self.vehicle
@@ -82,7 +89,22 @@ def _fail(path, key, problem):
 
 
 def load_mission(path: str | Path) -> Mission:
-    """Read and validate a mission TOML file; errors name the file and the key."""
+    """Read and validate a mission TOML file; errors name the file and the key.
+
+    Parameters
+    ----------
+    path : str or Path
+        The mission file (see the module docstring); a ``commands.log`` CSV is read relative to it.
+
+    Returns
+    -------
+    Mission
+
+    Raises
+    ------
+    MissionError
+        Unreadable or invalid file, unknown key or bad value.
+    """
     path = Path(path)
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import io
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -113,14 +114,29 @@ class SimResult:
 
     @property
     def final_state(self) -> dict[str, float]:
+        """The last state by name (``state_names``; SI: m/s, rad/s, m, rad), e.g. ``{"z": 10.2, ...}``."""
         return dict(zip(self.state_names, map(float, self.states[-1]), strict=True))
 
     # ------------------------------------------------------------------ statistics
     def compare(self, log: Log | None = None) -> dict[str, dict[str, float]]:
         """Seed statistics of simulated minus logged track (sec. 4.1): mean, std and RMS of the error.
 
-        Returns ``{column: {"mean": ..., "std": ..., "rms": ..., "n": ...}}`` in the column's unit, for
-        each logged-track column (depth [m], pitch_deg, heading_deg (wrapped), speed [m/s]) inside the run.
+        Parameters
+        ----------
+        log : Log, optional
+            The logged track to compare with (default: the replayed log, :attr:`log`).
+
+        Returns
+        -------
+        dict of str -> dict of str -> float
+            ``{column: {"mean": ..., "std": ..., "rms": ..., "n": ...}}`` in the column's unit, for each
+            logged-track column (depth [m], pitch_deg, heading_deg (wrapped), speed [m/s]) inside the run;
+            ``n`` is the number of log samples compared.
+
+        Raises
+        ------
+        ValueError
+            No ``log`` given and the run replayed none.
         """
         log = log or self.log
         if log is None:
@@ -128,12 +144,18 @@ class SimResult:
         return compare_track(self, log)
 
     # ------------------------------------------------------------------ export
-    def to_csv(self, path, columns: str = "all") -> None:
+    def to_csv(self, path: str | Path, columns: str = "all") -> None:
         """Write the run as CSV (atomically).
 
-        ``columns="all"``: time, states, inputs, commands (SI, names as in :attr:`columns`).
-        ``columns="log"``: the CSV log contract (time, the given command columns in user units, and the
-        track columns depth, pitch_deg, heading_deg, speed), readable by :func:`auvsym.sim.read_log`.
+        Parameters
+        ----------
+        path : str or Path
+            File to write (missing folders are created; replaced whole, a failed write leaves any old
+            file intact).
+        columns : {"all", "log"}
+            ``"all"``: time, states, inputs, commands (SI, names as in :attr:`columns`).
+            ``"log"``: the CSV log contract (time, the given command columns in user units, and the
+            track columns depth, pitch_deg, heading_deg, speed), readable by :func:`auvsym.sim.read_log`.
         """
         if columns == "all":
             names = ["time", *self.state_names, *self.input_names, *(f"cmd_{n}" for n in self.command_names)]
@@ -160,8 +182,15 @@ class SimResult:
         writer.writerows([f"{v:.10g}" for v in row] for row in data)
         atomic_write_text(path, buffer.getvalue())
 
-    def to_netcdf(self, path) -> None:
-        """Write NetCDF-3 (scipy.io.netcdf_file, no extra dependency): one variable per column, dimension time."""
+    def to_netcdf(self, path: str | Path) -> None:
+        """Write NetCDF-3 (scipy.io.netcdf_file, no extra dependency): one variable per column, dimension time.
+
+        Parameters
+        ----------
+        path : str or Path
+            File to write, atomically: time, states, inputs and ``cmd_<command>`` columns (SI), with the
+            run's ``status`` and ``message`` as global attributes.
+        """
         from scipy.io import netcdf_file
 
         buffer = io.BytesIO()

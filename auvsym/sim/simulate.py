@@ -10,17 +10,26 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 from tqdm import tqdm
 
+from ..model import Model
+from ..vehicle import Vehicle
 from .autopilots import AutopilotConfig
 from .commands import Log, as_schedules, channel_si
 from .environment import Current
 from .guidance import Waypoints
 from .loop import COMMAND_NAMES, CONTROLLER_NAMES, mass_inverse, rollout, setting_names
+from .mission import Mission
 from .results import SimResult
+
+#: A user controller: ``controller(t [s], {state name: value (SI)}) -> {actuator name: value (SI)}``.
+Controller = Callable[[float, dict[str, float]], Mapping[str, float] | None]
 
 __all__ = ["simulate", "simulate_batch", "SimulationWarning", "DIVERGENCE_SPEED", "CHANNEL_ROWS",
            "initial_state", "BatchResult"]
@@ -51,8 +60,21 @@ def _ranges(vehicle) -> dict[str, tuple[float, float, str]]:
             "speed_cmd": (0.0, math.inf, "m/s")}
 
 
-def initial_state(model, values: dict | None) -> np.ndarray:
-    """State vector from names: state names (SI, rad), ``<angle>_deg``, depth, north, east, speed (= u)."""
+def initial_state(model: Model, values: dict | None) -> np.ndarray:
+    """State vector from names: state names (SI, rad), ``<angle>_deg``, depth, north, east, speed (= u).
+
+    Parameters
+    ----------
+    model : Model
+        Gives the state order.
+    values : dict, optional
+        Name -> value; unnamed states are 0.
+
+    Returns
+    -------
+    ndarray, shape (n_x,)
+        In ``model.state_names`` order (SI).
+    """
     x = np.zeros(len(model.state_names))
     for key, value in dict(values or {}).items():
         name, scale = key, 1.0
@@ -195,8 +217,6 @@ def _prepare(model, commands, duration, dt, initial, current, waypoints, autopil
 
 def _resolve(model, mission_or_commands, kw):
     """Merge a Mission, a Log or a command mapping with explicit keyword arguments."""
-    from .mission import Mission
-
     base = {"duration": None, "dt": 0.01, "initial": None, "current": None, "waypoints": None,
             "autopilot": None, "log": None, "commands": {}}
     source = mission_or_commands
@@ -224,11 +244,12 @@ def _resolve(model, mission_or_commands, kw):
     return base
 
 
-def simulate(model, mission_or_commands=None, *, duration: float | None = None, dt: float | None = None,
-             initial: dict | None = None, current: Current | None = None, waypoints=None,
-             autopilot: AutopilotConfig | dict | None = None, log: Log | None = None, vehicle=None,
-             compiled: bool = True, block: int = 5000, progress: bool | None = None, controller=None,
-             controller_rate: float = 10.0) -> SimResult:
+def simulate(model: Model, mission_or_commands: Mission | Log | Mapping[str, Any] | None = None, *,
+             duration: float | None = None, dt: float | None = None, initial: dict | None = None,
+             current: Current | None = None, waypoints: Waypoints | ArrayLike | None = None,
+             autopilot: AutopilotConfig | dict | None = None, log: Log | None = None, vehicle: Vehicle | None = None,
+             compiled: bool = True, block: int = 5000, progress: bool | None = None,
+             controller: Controller | None = None, controller_rate: float = 10.0) -> SimResult:
     """Simulate ``model`` in closed loop at a fixed step (RK4), controllers at their own rates.
 
     Parameters
@@ -367,8 +388,9 @@ class BatchResult:
     state_names: tuple
 
 
-def simulate_batch(model, commands, *, duration: float, initial_states: np.ndarray, currents=None,
-                   dt: float = 0.01, autopilot=None, block: int = 100, vehicle=None, workers: int = 2) -> BatchResult:
+def simulate_batch(model: Model, commands: Mapping[str, Any], *, duration: float, initial_states: ArrayLike,
+                   currents: ArrayLike | None = None, dt: float = 0.01, autopilot: AutopilotConfig | dict | None = None,
+                   block: int = 100, vehicle: Vehicle | None = None, workers: int = 2) -> BatchResult:
     """Run many missions with the same commands from different initial states and constant currents.
 
     The compiled block (:func:`auvsym.sim.loop.rollout`) is mapped over the missions; the missions are
@@ -378,15 +400,19 @@ def simulate_batch(model, commands, *, duration: float, initial_states: np.ndarr
     Parameters
     ----------
     model : Model
+        From :func:`auvsym.build_model`, as for :func:`simulate`.
     commands : mapping
         As for :func:`simulate` (shared by all missions).
     duration : float
         [s], a whole number of blocks of ``block`` steps.
-    initial_states : ndarray, shape (n_missions, n_x)
+    initial_states : array_like, shape (n_missions, n_x)
+        Initial state of each mission in ``model.state_names`` order (SI).
     currents : ndarray, shape (n_missions, 3), optional
         Constant NED current per mission [m/s] (3DOF models: north and down used).
     dt : float, default 0.01
+        Step [s].
     autopilot : AutopilotConfig or dict, optional
+        Control choices, gains and rates, as for :func:`simulate`.
     block : int, default 100
         Steps per mission per call.
     vehicle : Vehicle, optional
