@@ -13,7 +13,12 @@ import auvsym
 
 ROOT = Path(__file__).resolve().parents[1]
 MODULES = ["auvsym", "auvsym.analysis", "auvsym.analysis.reynolds", "auvsym.analysis.sensitivity", "auvsym.docs",
-           "auvsym.io", "auvsym.errors", "auvsym.units", "auvsym.linear", "auvsym.sim"]
+           "auvsym.io", "auvsym.errors", "auvsym.units",
+           "auvsym.linear", "auvsym.linear.analysis", "auvsym.linear.operating_point", "auvsym.linear.plots",
+           "auvsym.linear.state_space", "auvsym.linear.tuning",
+           "auvsym.sim", "auvsym.sim.autopilots", "auvsym.sim.commands", "auvsym.sim.environment",
+           "auvsym.sim.guidance", "auvsym.sim.loop", "auvsym.sim.mission", "auvsym.sim.plots", "auvsym.sim.reference",
+           "auvsym.sim.results", "auvsym.sim.simulate"]
 
 
 def _public_objects():

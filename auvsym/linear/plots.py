@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import io
+from collections.abc import Sequence
 from pathlib import Path
 
 import control
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..io import atomic_write_bytes
-from .analysis import depth_plants
+from ..model import Model
+from .analysis import DepthAuthority, depth_plants
+from .operating_point import OperatingPoint
 
 __all__ = ["plot_eigenvalues", "plot_authority", "plot_depth_bode"]
 
@@ -30,7 +34,7 @@ def _save(fig, path) -> Path:
     return atomic_write_bytes(path, buffer.getvalue())
 
 
-def plot_eigenvalues(systems, speeds, path) -> Path:
+def plot_eigenvalues(systems: Sequence[control.StateSpace], speeds: ArrayLike, path: str | Path) -> Path:
     """Eigenvalue map coloured by speed (left) and real parts against speed (right); writes ``path``.
 
     Parameters
@@ -41,6 +45,11 @@ def plot_eigenvalues(systems, speeds, path) -> Path:
         Their speeds [m/s].
     path : str or Path
         Output file (.png, .pdf, .svg).
+
+    Returns
+    -------
+    Path
+        The file written.
     """
     plt = _pyplot()
     fig, (ax_map, ax_re) = plt.subplots(1, 2, figsize=(12, 4.5), layout="constrained")
@@ -58,15 +67,22 @@ def plot_eigenvalues(systems, speeds, path) -> Path:
     return _save(fig, path)
 
 
-def plot_authority(authorities, path, crossover=None) -> Path:
+def plot_authority(authorities: Sequence[DepthAuthority], path: str | Path, crossover: float | None = None) -> Path:
     """Stern plane vs VCTT depth authority against speed; writes ``path``.
 
     Parameters
     ----------
     authorities : sequence of DepthAuthority
+        From :func:`auvsym.linear.authority_sweep`, sorted by speed (all at one ``omega``).
     path : str or Path
+        Output file (.png, .pdf, .svg).
     crossover : float, optional
-        Speed to mark [m/s].
+        Speed to mark [m/s], e.g. from :func:`auvsym.linear.crossover_speed`.
+
+    Returns
+    -------
+    Path
+        The file written.
     """
     plt = _pyplot()
     u = [a.speed for a in authorities]
@@ -84,8 +100,23 @@ def plot_authority(authorities, path, crossover=None) -> Path:
     return _save(fig, path)
 
 
-def plot_depth_bode(model, ops, path) -> Path:
-    """Bode plots of stern plane [rad] -> depth and VCTT pair force [N] -> depth at each ``op``; writes ``path``."""
+def plot_depth_bode(model: Model, ops: Sequence[OperatingPoint], path: str | Path) -> Path:
+    """Bode plots of stern plane [rad] -> depth and VCTT pair force [N] -> depth at each ``op``; writes ``path``.
+
+    Parameters
+    ----------
+    model : Model
+        A model with stern plane and VCTT inputs.
+    ops : sequence of OperatingPoint
+        Trims of ``model``, one curve each (labelled by speed).
+    path : str or Path
+        Output file (.png, .pdf, .svg).
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
     plt = _pyplot()
     omega = np.logspace(-3, 1, 300)
     fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True, layout="constrained")

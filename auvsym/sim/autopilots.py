@@ -36,6 +36,7 @@ from dataclasses import asdict, dataclass, fields, replace
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..vehicle import Vehicle
 
@@ -149,18 +150,33 @@ class AutopilotConfig:
         return asdict(self)
 
 
-def wrap_angle(angle):
-    """Angle wrapped to (-pi, pi] (CasADi or numpy)."""
+def wrap_angle(angle: ca.SX | ArrayLike) -> ca.SX | np.ndarray:
+    """Angle wrapped to (-pi, pi] (CasADi or numpy).
+
+    Parameters
+    ----------
+    angle : SX or array_like
+        Angle [rad], any shape.
+    """
     return ca.atan2(ca.sin(angle), ca.cos(angle)) if isinstance(angle, ca.SX) else np.arctan2(np.sin(angle),
                                                                                               np.cos(angle))
 
 
-def speed_weight(u, full_speed, off_speed):
-    """CTT share in the combined controllers: 1 at or below ``full_speed``, 0 at or above ``off_speed``."""
+def speed_weight(u: ca.SX, full_speed: ca.SX | float, off_speed: ca.SX | float) -> ca.SX:
+    """CTT share in the combined controllers: 1 at or below ``full_speed``, 0 at or above ``off_speed``.
+
+    Parameters
+    ----------
+    u : SX
+        Surge speed [m/s].
+    full_speed, off_speed : SX or float
+        Speeds [m/s] between which the share falls linearly from 1 to 0 (``off_speed > full_speed``).
+    """
     return ca.fmin(ca.fmax((off_speed - u) / (off_speed - full_speed), 0), 1)
 
 
-def pid(error, error_rate, integral, kp, ki, kd, low, high, period, sample, weight=1.0):
+def pid(error: ca.SX, error_rate: ca.SX, integral: ca.SX, kp: ca.SX, ki: ca.SX, kd: ca.SX, low: ca.SX, high: ca.SX,
+        period: ca.SX, sample: ca.SX, weight: ca.SX | float = 1.0) -> tuple[ca.SX, ca.SX, ca.SX]:
     """One sampled PID with output saturation and conditional-integration anti-windup (CasADi SX).
 
     Parameters
@@ -187,6 +203,7 @@ def pid(error, error_rate, integral, kp, ki, kd, low, high, period, sample, weig
     raw : SX
         Unsaturated output.
     integral_next : SX
+        Integral after this step (moved by ``error * period`` at a sample unless winding up).
     """
     raw = kp * error + ki * integral + kd * error_rate
     output = ca.fmin(ca.fmax(raw, low), high)

@@ -14,8 +14,10 @@ from __future__ import annotations
 
 import csv
 import math
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -93,16 +95,21 @@ class Schedule:
         return self.values[np.clip(index, 0, None)]
 
 
-def as_schedules(commands, allowed=MISSION_CHANNELS) -> dict[str, Schedule]:
+def as_schedules(commands: Mapping[str, Any] | None,
+                 allowed: Collection[str] = MISSION_CHANNELS) -> dict[str, Schedule]:
     """Normalise user commands to ``{channel: Schedule}``.
 
     Parameters
     ----------
-    commands : mapping
+    commands : mapping, optional
         Channel name -> a number (constant), a :class:`Schedule`, a sequence of ``(time, value)`` pairs,
-        or a mapping with ``time`` and ``value`` lists.
-    allowed : mapping
+        or a mapping with ``time`` and ``value`` lists (user units: RPM, m, deg, m/s; times [s]).
+    allowed : collection of str
         The channel names accepted.
+
+    Returns
+    -------
+    dict of str -> Schedule
     """
     out = {}
     for name, spec in dict(commands or {}).items():
@@ -128,7 +135,21 @@ def as_schedules(commands, allowed=MISSION_CHANNELS) -> dict[str, Schedule]:
 
 
 def channel_si(name: str, values: np.ndarray) -> np.ndarray:
-    """Convert a channel from its user unit to SI (degrees -> rad; RPM, m and m/s unchanged)."""
+    """Convert a channel from its user unit to SI (degrees -> rad; RPM, m and m/s unchanged).
+
+    Parameters
+    ----------
+    name : str
+        Channel name; ``rudder_deg``, ``stern_deg``, ``heading_cmd_deg``, ``pitch_deg`` and ``heading_deg``
+        are in degrees.
+    values : ndarray
+        Values in the channel's user unit, any shape.
+
+    Returns
+    -------
+    ndarray
+        Same shape, SI.
+    """
     return np.deg2rad(values) if name in _DEGREES else np.asarray(values, dtype=float)
 
 

@@ -23,8 +23,22 @@ __all__ = ["Waypoints", "EARTH_RADIUS", "latlon_to_ned", "los_guidance"]
 EARTH_RADIUS = 6371008.8  #: m, mean Earth radius (IUGG)
 
 
-def latlon_to_ned(lat_deg, lon_deg, origin_lat_deg, origin_lon_deg):
-    """Flat-earth north and east offsets [m] of points from an origin, all in degrees."""
+def latlon_to_ned(lat_deg: ArrayLike, lon_deg: ArrayLike, origin_lat_deg: float,
+                  origin_lon_deg: float) -> tuple[np.ndarray, np.ndarray]:
+    """Flat-earth north and east offsets [m] of points from an origin, all in degrees.
+
+    Parameters
+    ----------
+    lat_deg, lon_deg : array_like, shape (n,)
+        Latitude and longitude of the points [deg].
+    origin_lat_deg, origin_lon_deg : float
+        Latitude and longitude of the origin [deg].
+
+    Returns
+    -------
+    north, east : ndarray, shape (n,)
+        [m]: equirectangular projection about the origin on a sphere of radius :data:`EARTH_RADIUS`.
+    """
     lat0 = np.deg2rad(origin_lat_deg)
     north = np.deg2rad(np.asarray(lat_deg, dtype=float) - origin_lat_deg) * EARTH_RADIUS
     east = np.deg2rad(np.asarray(lon_deg, dtype=float) - origin_lon_deg) * EARTH_RADIUS * np.cos(lat0)
@@ -79,7 +93,8 @@ def _select(index, table):
     return out
 
 
-def los_guidance(north, east, active, table, lookahead, radius):
+def los_guidance(north: ca.SX, east: ca.SX, active: ca.SX, table: list[ca.SX], lookahead: ca.SX,
+                 radius: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
     """LOS heading, depth command and waypoint switching (CasADi SX).
 
     Parameters

@@ -13,9 +13,11 @@ import itertools
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..codegen import compile_function
 from ..codegen.translate import CasadiModel
+from ..model import Model
 from .autopilots import pid, speed_weight, wrap_angle
 from .guidance import los_guidance
 
@@ -43,7 +45,18 @@ _CACHE: dict = {}
 
 def setting_names(n_velocities: int, n_waypoints: int, n_profile: int) -> tuple[str, ...]:
     """All rows of ``g``: the settings, the inverse mass matrix (column-major), waypoint rows (start point
-    first), then the current profile."""
+    first), then the current profile.
+
+    Parameters
+    ----------
+    n_velocities : int
+        Body velocities of the model (6 for 6DOF, 3 for 3DOF): the inverse mass matrix is
+        n_velocities x n_velocities.
+    n_waypoints : int
+        Rows of the waypoint table including the start point (3 settings each).
+    n_profile : int
+        Breakpoints of the current depth profile (4 settings each).
+    """
     minv = tuple(f"minv_{i}_{j}" for j in range(n_velocities) for i in range(n_velocities))
     wp = tuple(f"wp{i}_{axis}" for i in range(n_waypoints) for axis in ("north", "east", "depth"))
     prof = tuple(f"prof{i}_{axis}" for i in range(n_profile) for axis in ("depth", "north", "east", "down"))
@@ -66,7 +79,7 @@ def _profile(depth, rows):
     return out
 
 
-def closed_loop_step(model, n_waypoints: int = 0, n_profile: int = 0) -> ca.Function:
+def closed_loop_step(model: Model, n_waypoints: int = 0, n_profile: int = 0) -> ca.Function:
     """The one-step closed-loop map of ``model`` (SX Function, see the module docstring).
 
     Parameters
@@ -211,8 +224,16 @@ def closed_loop_step(model, n_waypoints: int = 0, n_profile: int = 0) -> ca.Func
                        ["x_next", "z_next", "u"])
 
 
-def mass_inverse(model, p) -> np.ndarray:
-    """Inverse of the model's mass matrix (rigid body + added mass) at parameters ``p``, shape (n_nu, n_nu)."""
+def mass_inverse(model: Model, p: ArrayLike) -> np.ndarray:
+    """Inverse of the model's mass matrix (rigid body + added mass) at parameters ``p``, shape (n_nu, n_nu).
+
+    Parameters
+    ----------
+    model : Model
+        Gives the mass matrix (the SX function is cached per model).
+    p : array_like, shape (n_p,)
+        Parameters in ``model.param_names`` order, e.g. ``model.param_values(vehicle)``.
+    """
     key = ("mass", id(model))
     if key not in _CACHE:
         cm = CasadiModel(model)
@@ -221,14 +242,30 @@ def mass_inverse(model, p) -> np.ndarray:
     return np.linalg.inv(mass)
 
 
-def rollout(model, n_waypoints: int = 0, n_profile: int = 0, block: int = 1000, compiled: bool = True,
+def rollout(model: Model, n_waypoints: int = 0, n_profile: int = 0, block: int = 1000, compiled: bool = True,
             batch: int = 1) -> ca.Function:
     """``block`` closed-loop steps in one call (cached per model and structure).
 
-    Returns a Function ``(x0, z0, C, p, g) -> (X, Z, U)`` with ``C`` shape (n_c, block) and ``X``, ``Z``,
-    ``U`` the states, controller states and inputs after/at each step, shapes (n, block). With
-    ``batch > 1`` every argument and result is ``batch`` such blocks side by side (evaluated on 2
-    threads); ``p`` and ``g`` may be single columns, shared by all missions.
+    Parameters
+    ----------
+    model : Model
+        As for :func:`closed_loop_step`.
+    n_waypoints, n_profile : int
+        Waypoint rows (with the start point) and current-profile breakpoints, as for :func:`closed_loop_step`.
+    block : int
+        Steps per call.
+    compiled : bool
+        Compile to C with :func:`auvsym.codegen.compile_function` (else the CasADi virtual machine).
+    batch : int
+        Missions evaluated side by side per call.
+
+    Returns
+    -------
+    casadi.Function
+        ``(x0, z0, C, p, g) -> (X, Z, U)`` with ``C`` shape (n_c, block) and ``X``, ``Z``, ``U`` the
+        states, controller states and inputs after/at each step, shapes (n, block). With ``batch > 1``
+        every argument and result is ``batch`` such blocks side by side (evaluated on 2 threads); ``p``
+        and ``g`` may be single columns, shared by all missions.
     """
     key = (id(model), n_waypoints, n_profile, block, compiled, batch)
     if key not in _CACHE:

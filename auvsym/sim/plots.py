@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io import atomic_write_bytes
+from .results import SimResult
 
 __all__ = ["plot_result", "save_plots"]
 
@@ -29,8 +30,21 @@ def _logged(result, column):
     return None
 
 
-def plot_result(result, title: str = "auvsym simulation") -> dict:
-    """Figures of ``result``: ``{"motion": Figure, "actuators": Figure, "track": Figure}``."""
+def plot_result(result: SimResult, title: str = "auvsym simulation") -> dict:
+    """Figures of ``result``: ``{"motion": Figure, "actuators": Figure, "track": Figure}``.
+
+    Parameters
+    ----------
+    result : SimResult
+        The run; its commands and (if replayed) logged track are drawn with the model response.
+    title : str
+        Figure title (each figure's title starts with it).
+
+    Returns
+    -------
+    dict of str -> matplotlib.figure.Figure
+        Depth, pitch, speed (and heading) against time; the actuators after saturation; the 3D track.
+    """
     import matplotlib.pyplot as plt
 
     t = result.time
@@ -72,8 +86,23 @@ def plot_result(result, title: str = "auvsym simulation") -> dict:
     return {"motion": motion, "actuators": act_fig, "track": track}
 
 
-def save_plots(result, folder, title: str = "auvsym simulation") -> list[Path]:
-    """Write the figures of :func:`plot_result` as PNG files into ``folder`` (atomically); returns the paths."""
+def save_plots(result: SimResult, folder: str | Path, title: str = "auvsym simulation") -> list[Path]:
+    """Write the figures of :func:`plot_result` as PNG files into ``folder`` (atomically).
+
+    Parameters
+    ----------
+    result : SimResult
+        The run to draw.
+    folder : str or Path
+        Output folder (created if missing): ``motion.png``, ``actuators.png``, ``track.png``.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
     import io
 
     import matplotlib.pyplot as plt

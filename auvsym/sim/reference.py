@@ -11,7 +11,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
+from ..model import Model
 from .loop import COMMAND_NAMES, CONTROLLER_NAMES, SETTING_NAMES, setting_names
 
 __all__ = ["reference_rollout"]
@@ -30,18 +32,23 @@ def _weight(u, full, off):
     return min(max((off - u) / (off - full), 0.0), 1.0)
 
 
-def reference_rollout(model, x0, z0, commands, params, settings):
+def reference_rollout(model: Model, x0: ArrayLike, z0: ArrayLike, commands: np.ndarray, params: ArrayLike,
+                      settings: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Roll the closed loop out in numpy.
 
     Parameters
     ----------
     model : Model
-    x0 : ndarray, shape (n_x,)
-    z0 : ndarray, shape (n_z,)
+        The model the generated loop was built from.
+    x0 : array_like, shape (n_x,)
+        Initial state (``model.state_names``; SI).
+    z0 : array_like, shape (n_z,)
+        Initial controller state (rows :data:`~auvsym.sim.loop.CONTROLLER_NAMES`).
     commands : ndarray, shape (n_c, n_steps)
-        Held commands (rows :data:`~auvsym.sim.loop.COMMAND_NAMES`).
-    params : ndarray, shape (n_p,)
-    settings : ndarray
+        Held commands (rows :data:`~auvsym.sim.loop.COMMAND_NAMES`; SI).
+    params : array_like, shape (n_p,)
+        Model parameters (``model.param_names``).
+    settings : array_like
         Rows :data:`~auvsym.sim.loop.SETTING_NAMES` (no waypoint or profile rows).
 
     Returns

@@ -213,7 +213,20 @@ class SimResult:
 
 
 def compare_track(result: SimResult, log: Log) -> dict[str, dict[str, float]]:
-    """Simulated minus logged track at the log's sample times inside the run (see :meth:`SimResult.compare`)."""
+    """Simulated minus logged track at the log's sample times inside the run (see :meth:`SimResult.compare`).
+
+    Parameters
+    ----------
+    result : SimResult
+        The run, interpolated linearly to the log's sample times.
+    log : Log
+        Its ``track`` columns are compared (heading errors wrapped to [-180, 180) deg).
+
+    Returns
+    -------
+    dict of str -> dict of str -> float
+        ``{column: {"mean", "std", "rms", "n"}}`` in the column's unit.
+    """
     out = {}
     for column, schedule in log.track.items():
         inside = (schedule.times >= result.time[0]) & (schedule.times <= result.time[-1])
