@@ -36,6 +36,9 @@ from dataclasses import asdict, dataclass, fields, replace
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
+
+from ..vehicle import Vehicle
 
 __all__ = ["AutopilotConfig", "DEPTH_CONTROLS", "HEADING_CONTROLS", "pid", "speed_weight", "wrap_angle"]
 
@@ -95,17 +98,37 @@ class AutopilotConfig:
 
     @classmethod
     def from_dict(cls, values: dict) -> AutopilotConfig:
-        """Build from a mapping (mission file); unknown keys are an error naming the allowed ones."""
+        """Build from a mapping (mission file); unknown keys are an error naming the allowed ones.
+
+        Parameters
+        ----------
+        values : dict
+            Field name -> value, in the fields' units (SI: rad, m, s, RPM, Hz).
+        """
         names = {f.name for f in fields(cls)}
         unknown = sorted(set(values) - names)
         if unknown:
             raise ValueError(f"unknown autopilot setting(s) {', '.join(unknown)}; allowed: {', '.join(sorted(names))}")
         return cls(**values)
 
-    def resolved(self, vehicle) -> AutopilotConfig:
+    def resolved(self, vehicle: Vehicle) -> AutopilotConfig:
         """Fill vehicle-table gains and the default control choices from ``vehicle``.
 
-        Raises ``ValueError`` naming the gain when the chosen law needs one neither given nor in the table.
+        Parameters
+        ----------
+        vehicle : Vehicle
+            Gives the ``dive_*``, ``vctt_*`` and ``prestero_*`` gains left ``None`` here and, through its
+            CTT thrust coefficients, the default ``depth_control`` and ``heading_control``.
+
+        Returns
+        -------
+        AutopilotConfig
+            A copy with no ``None`` left among the choices and the gains the chosen laws use.
+
+        Raises
+        ------
+        ValueError
+            The chosen law needs a gain neither given nor in the table (the message names it).
         """
         filled = {k: (vehicle.get(k) if getattr(self, k) is None else getattr(self, k)) for k in _TABLE_GAINS}
         has_vctt = float(vehicle.get("k_down", 0.0)) > 0 or float(vehicle.get("k_up", 0.0)) > 0
@@ -123,21 +146,37 @@ class AutopilotConfig:
         return replace(self, **filled)
 
     def as_dict(self) -> dict:
+        """Every field by name (the inverse of :meth:`from_dict`)."""
         return asdict(self)
 
 
-def wrap_angle(angle):
-    """Angle wrapped to (-pi, pi] (CasADi or numpy)."""
+def wrap_angle(angle: ca.SX | ArrayLike) -> ca.SX | np.ndarray:
+    """Angle wrapped to (-pi, pi] (CasADi or numpy).
+
+    Parameters
+    ----------
+    angle : SX or array_like
+        Angle [rad], any shape.
+    """
     return ca.atan2(ca.sin(angle), ca.cos(angle)) if isinstance(angle, ca.SX) else np.arctan2(np.sin(angle),
                                                                                               np.cos(angle))
 
 
-def speed_weight(u, full_speed, off_speed):
-    """CTT share in the combined controllers: 1 at or below ``full_speed``, 0 at or above ``off_speed``."""
+def speed_weight(u: ca.SX, full_speed: ca.SX | float, off_speed: ca.SX | float) -> ca.SX:
+    """CTT share in the combined controllers: 1 at or below ``full_speed``, 0 at or above ``off_speed``.
+
+    Parameters
+    ----------
+    u : SX
+        Surge speed [m/s].
+    full_speed, off_speed : SX or float
+        Speeds [m/s] between which the share falls linearly from 1 to 0 (``off_speed > full_speed``).
+    """
     return ca.fmin(ca.fmax((off_speed - u) / (off_speed - full_speed), 0), 1)
 
 
-def pid(error, error_rate, integral, kp, ki, kd, low, high, period, sample, weight=1.0):
+def pid(error: ca.SX, error_rate: ca.SX, integral: ca.SX, kp: ca.SX, ki: ca.SX, kd: ca.SX, low: ca.SX, high: ca.SX,
+        period: ca.SX, sample: ca.SX, weight: ca.SX | float = 1.0) -> tuple[ca.SX, ca.SX, ca.SX]:
     """One sampled PID with output saturation and conditional-integration anti-windup (CasADi SX).
 
     Parameters
@@ -164,6 +203,7 @@ def pid(error, error_rate, integral, kp, ki, kd, low, high, period, sample, weig
     raw : SX
         Unsaturated output.
     integral_next : SX
+        Integral after this step (moved by ``error * period`` at a sample unless winding up).
     """
     raw = kp * error + ki * integral + kd * error_rate
     output = ca.fmin(ca.fmax(raw, low), high)

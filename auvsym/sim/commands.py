@@ -14,8 +14,10 @@ from __future__ import annotations
 
 import csv
 import math
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -84,6 +86,7 @@ class Schedule:
 
     @classmethod
     def constant(cls, value: float) -> Schedule:
+        """A channel held at ``value`` (user unit: RPM, m, deg, m/s) from t = 0 on (one sample)."""
         return cls(np.array([0.0]), np.array([float(value)]))
 
     def sample(self, t: np.ndarray) -> np.ndarray:
@@ -92,16 +95,21 @@ class Schedule:
         return self.values[np.clip(index, 0, None)]
 
 
-def as_schedules(commands, allowed=MISSION_CHANNELS) -> dict[str, Schedule]:
+def as_schedules(commands: Mapping[str, Any] | None,
+                 allowed: Collection[str] = MISSION_CHANNELS) -> dict[str, Schedule]:
     """Normalise user commands to ``{channel: Schedule}``.
 
     Parameters
     ----------
-    commands : mapping
+    commands : mapping, optional
         Channel name -> a number (constant), a :class:`Schedule`, a sequence of ``(time, value)`` pairs,
-        or a mapping with ``time`` and ``value`` lists.
-    allowed : mapping
+        or a mapping with ``time`` and ``value`` lists (user units: RPM, m, deg, m/s; times [s]).
+    allowed : collection of str
         The channel names accepted.
+
+    Returns
+    -------
+    dict of str -> Schedule
     """
     out = {}
     for name, spec in dict(commands or {}).items():
@@ -127,7 +135,21 @@ def as_schedules(commands, allowed=MISSION_CHANNELS) -> dict[str, Schedule]:
 
 
 def channel_si(name: str, values: np.ndarray) -> np.ndarray:
-    """Convert a channel from its user unit to SI (degrees -> rad; RPM, m and m/s unchanged)."""
+    """Convert a channel from its user unit to SI (degrees -> rad; RPM, m and m/s unchanged).
+
+    Parameters
+    ----------
+    name : str
+        Channel name; ``rudder_deg``, ``stern_deg``, ``heading_cmd_deg``, ``pitch_deg`` and ``heading_deg``
+        are in degrees.
+    values : ndarray
+        Values in the channel's user unit, any shape.
+
+    Returns
+    -------
+    ndarray
+        Same shape, SI.
+    """
     return np.deg2rad(values) if name in _DEGREES else np.asarray(values, dtype=float)
 
 
@@ -157,6 +179,15 @@ class Log:
 
 def read_log(path: str | Path) -> Log:
     """Parse a CSV mission log (see the module docstring for the contract).
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file (UTF-8): a header row with ``time`` [s] and command or track columns in user units.
+
+    Returns
+    -------
+    Log
 
     Raises
     ------
@@ -194,7 +225,7 @@ def read_log(path: str | Path) -> Log:
             if len(row) != len(header):
                 raise LogError(f"{path}: row {row_number}: {len(row)} fields, the header has {len(header)}")
             values = {}
-            for name, cell in zip(header, row):
+            for name, cell in zip(header, row, strict=True):
                 cell = cell.strip()
                 if not cell:
                     if name == "time":

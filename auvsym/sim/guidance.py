@@ -16,14 +16,29 @@ from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["Waypoints", "EARTH_RADIUS", "latlon_to_ned", "los_guidance"]
 
 EARTH_RADIUS = 6371008.8  #: m, mean Earth radius (IUGG)
 
 
-def latlon_to_ned(lat_deg, lon_deg, origin_lat_deg, origin_lon_deg):
-    """Flat-earth north and east offsets [m] of points from an origin, all in degrees."""
+def latlon_to_ned(lat_deg: ArrayLike, lon_deg: ArrayLike, origin_lat_deg: float,
+                  origin_lon_deg: float) -> tuple[np.ndarray, np.ndarray]:
+    """Flat-earth north and east offsets [m] of points from an origin, all in degrees.
+
+    Parameters
+    ----------
+    lat_deg, lon_deg : array_like, shape (n,)
+        Latitude and longitude of the points [deg].
+    origin_lat_deg, origin_lon_deg : float
+        Latitude and longitude of the origin [deg].
+
+    Returns
+    -------
+    north, east : ndarray, shape (n,)
+        [m]: equirectangular projection about the origin on a sphere of radius :data:`EARTH_RADIUS`.
+    """
     lat0 = np.deg2rad(origin_lat_deg)
     north = np.deg2rad(np.asarray(lat_deg, dtype=float) - origin_lat_deg) * EARTH_RADIUS
     east = np.deg2rad(np.asarray(lon_deg, dtype=float) - origin_lon_deg) * EARTH_RADIUS * np.cos(lat0)
@@ -49,8 +64,16 @@ class Waypoints:
         object.__setattr__(self, "points", points)
 
     @classmethod
-    def from_latlon(cls, latlon_depth, origin=None) -> Waypoints:
-        """From rows of (latitude [deg], longitude [deg], depth [m]); origin (lat, lon) default: the first row."""
+    def from_latlon(cls, latlon_depth: ArrayLike, origin: tuple[float, float] | None = None) -> Waypoints:
+        """Waypoints from latitude and longitude, by a flat-earth projection (:func:`latlon_to_ned`).
+
+        Parameters
+        ----------
+        latlon_depth : array_like, shape (n, 3)
+            Rows of (latitude [deg], longitude [deg], depth [m, positive down]).
+        origin : (float, float), optional
+            (latitude, longitude) [deg] of the local NED origin; default the first row.
+        """
         rows = np.atleast_2d(np.asarray(latlon_depth, dtype=float))
         if rows.shape[1] != 3:
             raise ValueError("lat/lon waypoints need rows of (latitude_deg, longitude_deg, depth_m)")
@@ -70,7 +93,8 @@ def _select(index, table):
     return out
 
 
-def los_guidance(north, east, active, table, lookahead, radius):
+def los_guidance(north: ca.SX, east: ca.SX, active: ca.SX, table: list[ca.SX], lookahead: ca.SX,
+                 radius: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX, ca.SX]:
     """LOS heading, depth command and waypoint switching (CasADi SX).
 
     Parameters
