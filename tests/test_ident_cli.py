@@ -5,7 +5,6 @@ import pytest
 
 import auvsym
 from auvsym.cli import main
-from auvsym.ident.log import write_log
 from auvsym.ident.synthetic import manoeuvre, synthetic_log
 from auvsym.ident.trajectory import DEFAULT_NOISE
 
@@ -45,7 +44,7 @@ def test_identify_flags_yaw_terms_a_vertical_manoeuvre_cannot_see(tmp_path, caps
     truth = model.param_values(vehicle.with_overrides(Zww=-240.0, M_PB=42.0))
     noise = {name: DEFAULT_NOISE[name] for name in ("z", "theta", "u")}
     log = synthetic_log(model, truth, time, actuators, [1.5, 0, 0, 0, 4.0, 0], noise, seed=5)
-    path = write_log(tmp_path / "mission.csv", log)
+    path = log.to_csv(tmp_path / "mission.csv")
     out = tmp_path / "cavr_fitted.toml"
     # Nrr is not in the vertical-plane model, so the 6DOF model is used; no rudder -> no yaw rate.
     code = main(["identify", str(path), "--vehicle", "remus100_cavr", "--params", "Zww,M_PB,Nrr",

@@ -5,10 +5,11 @@ import pytest
 from scipy.optimize import least_squares
 
 import auvsym
-from auvsym.ident.log import LogError, MissionLog, read_log, write_log
+from auvsym.ident.log import ACTUATOR_OF_COMMAND, STATE_OF_TRACK, MissionLog
 from auvsym.ident.simulate import rollout
 from auvsym.ident.synthetic import manoeuvre, synthetic_log
 from auvsym.ident.trajectory import DEFAULT_NOISE, depth_error, identify, physics_bounds
+from auvsym.sim.commands import COMMAND_COLUMNS, TRACK_COLUMNS, LogError, read_log
 
 TRUE = {"Zww": -250.0, "M_PB": 40.0, "Muuds": -18.0, "Mqq": -150.0}
 NOISE3 = {name: DEFAULT_NOISE[name] for name in ("z", "theta", "u")}
@@ -134,38 +135,66 @@ def test_bad_requests(cavr, plane, mission):
         identify(mission, cavr, ["Zww"], model=plane, bounds={"Zww": (0.0, 10.0)})
 
 
+def _read(path) -> MissionLog:
+    return MissionLog.from_log(read_log(path))
+
+
 def test_log_round_trip_and_errors(tmp_path, mission):
-    path = write_log(tmp_path / "log.csv", mission)
-    back = read_log(path)
+    path = mission.to_csv(tmp_path / "log.csv")
+    back = _read(path)
     np.testing.assert_allclose(back.time, mission.time)
     np.testing.assert_allclose(back.actuators["delta_s"], mission.actuators["delta_s"])
     np.testing.assert_allclose(back.track["theta"], mission.track["theta"])
     text = path.read_text().splitlines()
     bad = tmp_path / "bad.csv"
     bad.write_text("\n".join(text[:3] + [text[2]] + text[4:6]) + "\n")
-    with pytest.raises(LogError, match=r"row 4, column 'time': not strictly increasing"):
-        read_log(bad)
+    with pytest.raises(LogError, match=r"row 4, column 'time': .* \(time must be strictly increasing\)"):
+        _read(bad)
     bad.write_text("time,depth,altitude\n0,1,2\n")
-    with pytest.raises(LogError, match="unknown column 'altitude'"):
-        read_log(bad)
+    with pytest.raises(LogError, match="unknown column name 'altitude'"):
+        _read(bad)
     bad.write_text("time,depth\n0,1\n0.1,nan\n")
-    with pytest.raises(LogError, match=r"row 3, column 'depth': not finite"):
-        read_log(bad)
+    with pytest.raises(LogError, match=r"row 3, column 'depth': 'nan' is not a finite number"):
+        _read(bad)
     bad.write_text("time,rpm\n0,1\n0.1,2\n")
     with pytest.raises(LogError, match="no measured track column"):
-        read_log(bad)
+        _read(bad)
+    bad.write_text("time,depth\n0,1\n")
+    with pytest.raises(LogError, match="at least 2 data rows"):
+        _read(bad)
     bad.write_text("time,vctt_rpm,vctt_fwd_rpm,depth\n0,1,1,1\n0.1,2,2,1\n")
     with pytest.raises(LogError, match="not both"):
-        read_log(bad)
+        _read(bad)
 
 
 def test_log_vctt_column_drives_both_thrusters(tmp_path):
     path = tmp_path / "log.csv"
     path.write_text("time,vctt_rpm,heading_deg\n0,1000,350\n0.1,1000,10\n")
-    log = read_log(path)
+    log = _read(path)
     assert list(log.actuators["n_vctt_fwd"]) == list(log.actuators["n_vctt_aft"]) == [1000.0, 1000.0]
     assert log.track["psi"][1] == pytest.approx(np.radians(370.0))  # unwrapped
     assert isinstance(log, MissionLog)
+
+
+def test_log_channels_are_held_on_the_common_grid(tmp_path):
+    path = tmp_path / "log.csv"
+    path.write_text("time,rpm,stern_deg,depth_cmd,speed,depth\n0,1000,,4,1.5,2\n0.5,,2,,,2.5\n1,1200,,,1.4,3\n")
+    log = _read(path)
+    np.testing.assert_array_equal(log.time, [0.0, 0.5, 1.0])
+    np.testing.assert_array_equal(log.actuators["n_prop"], [1000.0, 1000.0, 1200.0])
+    # Before its first sample a channel holds its first value; degrees -> rad once.
+    np.testing.assert_allclose(log.actuators["delta_s"], np.radians([2.0, 2.0, 2.0]))
+    np.testing.assert_array_equal(log.track["u"], [1.5, 1.5, 1.4])  # speed is the surge speed
+    np.testing.assert_array_equal(log.track["z"], [2.0, 2.5, 3.0])
+    # The depth command feeds an autopilot, not an actuator; unlogged actuators are absent (zero command).
+    assert set(log.actuators) == {"n_prop", "delta_s"}
+
+
+def test_log_tables_cover_the_simulation_contract():
+    assert set(STATE_OF_TRACK) == set(TRACK_COLUMNS)
+    assert set(ACTUATOR_OF_COMMAND) == set(COMMAND_COLUMNS) - {"depth_cmd", "heading_cmd_deg"}
+    assert ACTUATOR_OF_COMMAND["vctt_rpm"] == ("n_vctt_fwd", "n_vctt_aft")
+    assert auvsym.ident.log.LogError is auvsym.sim.LogError  # one error type for one parser
 
 
 def test_six_dof_turning_manoeuvre_identifies_yaw_terms(cavr):

@@ -6,10 +6,11 @@ import math
 from pathlib import Path
 
 from ..errors import AuvsymError
-from ..ident.log import read_log
+from ..ident.log import MissionLog
 from ..ident.thrust import LAWS, fit_thrust_file
 from ..ident.trajectory import DEFAULT_NOISE, depth_error, identify
 from ..ident.variant import write_variant
+from ..sim.commands import read_log
 from ..vehicle import load_vehicle
 
 
@@ -66,7 +67,7 @@ def _identify(args) -> int:
         raise AuvsymError(f"--interval must be > 0 s, got {args.interval}")
     names = [n.strip() for n in args.params.split(",") if n.strip()]
     vehicle = load_vehicle(args.vehicle)
-    log = read_log(args.log)
+    log = MissionLog.from_log(read_log(args.log))
     noise = {"z": args.depth_noise, "theta": math.radians(args.pitch_noise_deg),
              "psi": math.radians(args.heading_noise_deg), "u": args.speed_noise}
     split_time = log.time[0] + args.split * (log.time[-1] - log.time[0])

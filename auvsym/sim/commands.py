@@ -13,6 +13,7 @@ not samples of it.
 from __future__ import annotations
 
 import csv
+import io
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,9 +21,10 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import AuvsymError
+from ..io import atomic_write_text
 
 __all__ = ["COMMAND_COLUMNS", "TRACK_COLUMNS", "MISSION_CHANNELS", "Schedule", "Log", "LogError", "read_log",
-           "as_schedules", "channel_si"]
+           "write_log", "as_schedules", "channel_si", "channel_user"]
 
 #: CSV command columns: name -> (meaning, unit at the user boundary).
 COMMAND_COLUMNS = {
@@ -131,6 +133,11 @@ def channel_si(name: str, values: np.ndarray) -> np.ndarray:
     return np.deg2rad(values) if name in _DEGREES else np.asarray(values, dtype=float)
 
 
+def channel_user(name: str, values: np.ndarray) -> np.ndarray:
+    """Convert ``values`` of channel ``name`` from SI to its user unit (the inverse of :func:`channel_si`)."""
+    return np.rad2deg(values) if name in _DEGREES else np.asarray(values, dtype=float)
+
+
 @dataclass(frozen=True)
 class Log:
     """A parsed CSV mission log.
@@ -221,3 +228,34 @@ def read_log(path: str | Path) -> Log:
             continue  # a column without any sample carries no information
         (commands if name in COMMAND_COLUMNS else track)[name] = Schedule(np.array(times), np.array(values))
     return Log(path, commands, track)
+
+
+def write_log(path: str | Path, time: np.ndarray, columns: dict) -> Path:
+    """Write a CSV mission log (the contract :func:`read_log` reads) atomically, every column on every row.
+
+    Parameters
+    ----------
+    path : str or Path
+    time : ndarray, shape (n,)
+        Row time stamps [s], strictly increasing.
+    columns : dict of str to ndarray, shape (n,)
+        Command or logged-track column name -> values in the column's user unit (degrees, RPM, m, m/s).
+
+    Returns
+    -------
+    Path
+        The file written (10 significant digits per value).
+    """
+    time = np.asarray(time, dtype=float)
+    for name, values in columns.items():
+        if name not in COMMAND_COLUMNS and name not in TRACK_COLUMNS:
+            raise ValueError(f"unknown log column {name!r}; allowed: {', '.join(COMMAND_COLUMNS)}, "
+                             f"{', '.join(TRACK_COLUMNS)}")
+        if np.shape(values) != time.shape:
+            raise ValueError(f"log column {name!r} has shape {np.shape(values)}, time has {time.shape}")
+    data = np.column_stack([time, *columns.values()])
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(["time", *columns])
+    writer.writerows([f"{v:.10g}" for v in row] for row in data)
+    return atomic_write_text(path, buffer.getvalue())

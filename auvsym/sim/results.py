@@ -9,15 +9,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..io import atomic_write_bytes, atomic_write_text
-from .commands import TRACK_COLUMNS, Log
+from .commands import TRACK_COLUMNS, Log, channel_user, write_log
 
 __all__ = ["SimResult", "compare_track"]
 
-#: Log command columns written by ``to_csv(columns="log")``: column -> (command row, to user unit).
-_LOG_COMMANDS = {"rpm": ("n_prop", 1.0), "depth_cmd": ("depth_cmd", 1.0), "rudder_deg": ("delta_r", np.degrees),
-                 "stern_deg": ("delta_s", np.degrees), "vctt_fwd_rpm": ("n_vctt_fwd", 1.0),
-                 "vctt_aft_rpm": ("n_vctt_aft", 1.0), "hctt_fwd_rpm": ("n_hctt_fwd", 1.0),
-                 "hctt_aft_rpm": ("n_hctt_aft", 1.0), "heading_cmd_deg": ("heading_cmd", np.degrees)}
+#: Log command columns written by ``to_csv(columns="log")``: column -> command row.
+_LOG_COMMANDS = {"rpm": "n_prop", "depth_cmd": "depth_cmd", "rudder_deg": "delta_r", "stern_deg": "delta_s",
+                 "vctt_fwd_rpm": "n_vctt_fwd", "vctt_aft_rpm": "n_vctt_aft", "hctt_fwd_rpm": "n_hctt_fwd",
+                 "hctt_aft_rpm": "n_hctt_aft", "heading_cmd_deg": "heading_cmd"}
 
 
 @dataclass
@@ -139,19 +138,15 @@ class SimResult:
             names = ["time", *self.state_names, *self.input_names, *(f"cmd_{n}" for n in self.command_names)]
             data = np.column_stack([self.time, self.states, self.inputs, self.commands])
         elif columns == "log":
-            names, cols = ["time"], [self.time]
-            for column, (row, convert) in _LOG_COMMANDS.items():
-                if row in self.given_commands:
-                    names.append(column)
-                    value = self.commands[:, self.command_names.index(row)]
-                    cols.append(convert(value) if callable(convert) else value)
+            log = {column: channel_user(column, self.commands[:, self.command_names.index(row)])
+                   for column, row in _LOG_COMMANDS.items() if row in self.given_commands}
             for column in TRACK_COLUMNS:
                 try:
-                    cols.append(self[column])
-                    names.append(column)
+                    log[column] = self[column]  # already in the column's user unit
                 except KeyError:
                     pass
-            data = np.column_stack(cols)
+            write_log(path, self.time, log)
+            return
         else:
             raise ValueError(f"columns must be 'all' or 'log', got {columns!r}")
         buffer = io.StringIO()
