@@ -176,7 +176,7 @@ def test_log_vctt_column_drives_both_thrusters(tmp_path):
     assert isinstance(log, MissionLog)
 
 
-def test_log_channels_are_held_on_the_common_grid(tmp_path):
+def test_log_commands_are_held_and_track_is_measured_only_where_logged(tmp_path):
     path = tmp_path / "log.csv"
     path.write_text("time,rpm,stern_deg,depth_cmd,speed,depth\n0,1000,,4,1.5,2\n0.5,,2,,,2.5\n1,1200,,,1.4,3\n")
     log = _read(path)
@@ -184,10 +184,33 @@ def test_log_channels_are_held_on_the_common_grid(tmp_path):
     np.testing.assert_array_equal(log.actuators["n_prop"], [1000.0, 1000.0, 1200.0])
     # Before its first sample a channel holds its first value; degrees -> rad once.
     np.testing.assert_allclose(log.actuators["delta_s"], np.radians([2.0, 2.0, 2.0]))
-    np.testing.assert_array_equal(log.track["u"], [1.5, 1.5, 1.4])  # speed is the surge speed
+    # A track channel is a measurement only where logged (speed is the surge speed).
+    np.testing.assert_array_equal(log.track["u"], [1.5, np.nan, 1.4])
     np.testing.assert_array_equal(log.track["z"], [2.0, 2.5, 3.0])
     # The depth command feeds an autopilot, not an actuator; unlogged actuators are absent (zero command).
     assert set(log.actuators) == {"n_prop", "delta_s"}
+
+
+def test_track_logged_at_a_lower_rate_gets_no_weight_between_samples(cavr, plane, mission):
+    # Keep every third depth, pitch and speed sample. Without the prior (so only the data speak), the
+    # estimates stay inside their intervals and the well-excited ones widen by sqrt(3): unlogged rows
+    # carry no weight (holding the track between samples would have counted each sample three times).
+    sparse_track = {}
+    for name, values in mission.track.items():
+        sparse = np.full_like(values, np.nan)
+        sparse[::3] = values[::3]
+        sparse_track[name] = sparse
+    sparse = MissionLog(mission.time, mission.actuators, sparse_track, source="sparse")
+    full = identify(mission, cavr, list(TRUE), model=plane, prior=False)
+    fit = identify(sparse, cavr, list(TRUE), model=plane, prior=False)
+    assert fit.success and full.success
+    for i, name in enumerate(fit.names):
+        low, high = fit.ci95[i]
+        assert low < TRUE[name] < high, (name, fit.ci95[i])
+    for name in ("Zww", "M_PB", "Muuds"):
+        i = fit.names.index(name)
+        ratio = np.diff(fit.ci95[i])[0] / np.diff(full.ci95[i])[0]
+        assert ratio == pytest.approx(np.sqrt(3), rel=0.1), name
 
 
 def test_log_tables_cover_the_simulation_contract():

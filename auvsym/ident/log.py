@@ -57,9 +57,9 @@ class MissionLog:
     def from_log(cls, log: Log) -> MissionLog:
         """Sample a parsed CSV log on its time grid (every row time stamp) in model units.
 
-        Each channel is held from one of its samples to the next (zero-order hold; before its first
-        sample, its first value). A track column logged at a lower rate than the grid is held too, so
-        log the track on every row for an unbiased fit.
+        Each command channel is held from one of its samples to the next (zero-order hold; before
+        its first sample, its first value). A track column is a measurement only where it was logged:
+        at the other grid times it is NaN, and identification gives those samples no weight.
 
         Parameters
         ----------
@@ -82,10 +82,14 @@ class MissionLog:
             values = channel_si(column, schedule.sample(time))
             for actuator in ACTUATOR_OF_COMMAND.get(column, ()):
                 actuators[actuator] = values.copy()
-        track = {STATE_OF_TRACK[column]: channel_si(column, schedule.sample(time))
-                 for column, schedule in log.track.items()}
-        if "psi" in track:
-            track["psi"] = np.unwrap(track["psi"])
+        track = {}
+        for column, schedule in log.track.items():
+            values = np.full(time.shape, np.nan)
+            measured = channel_si(column, schedule.values)
+            if column == "heading_deg":
+                measured = np.unwrap(measured)
+            values[np.searchsorted(time, schedule.times)] = measured
+            track[STATE_OF_TRACK[column]] = values
         return cls(time, actuators, track, source=log.path)
 
     def slice(self, start: float, stop: float) -> MissionLog:

@@ -68,11 +68,13 @@ def input_matrix(model: Model, log: MissionLog) -> np.ndarray:
 
 
 def initial_state(model: Model, log: MissionLog, index: int = 0) -> np.ndarray:
-    """State at sample ``index`` from the measured track; unmeasured states are zero, shape (n_x,)."""
+    """State at sample ``index`` from the measured track (the nearest logged sample of each channel);
+    unmeasured states are zero, shape (n_x,)."""
     x0 = np.zeros(len(model.state_names))
     for name, values in log.track.items():
-        if name in model.state_names:
-            x0[model.state_index(name)] = values[index]
+        logged = np.flatnonzero(np.isfinite(values))
+        if name in model.state_names and logged.size:
+            x0[model.state_index(name)] = values[logged[np.argmin(np.abs(logged - index))]]
     return x0
 
 

@@ -96,7 +96,7 @@ def depth_error(model: Model, log: MissionLog, p, settle: float = 10.0) -> Depth
     inputs = input_matrix(model, log)
     x0 = _initial_state_fit(model, log, inputs, p, ~after)
     states = rollout(model, x0, inputs, log.time, p)
-    error = (states[model.state_index("z")] - log.track["z"])[after]
+    error = (states[model.state_index("z")] - log.track["z"])[after & np.isfinite(log.track["z"])]
     return DepthError(float(error.mean()), float(error.std()), float(np.sqrt(np.mean(error**2))))
 
 
@@ -111,10 +111,13 @@ def _initial_state_fit(model: Model, log: MissionLog, inputs, p, window) -> np.n
     sigma = np.array([DEFAULT_NOISE[name] for name in channels])[:, None]
     time, u = log.time[window], inputs[:, window]
 
+    logged = np.isfinite(measured)
+    measured = np.where(logged, measured, 0.0)
+
     def residuals(z):
         x = x0.copy()
         x[free] = z
-        return ((rollout(model, x, u, time, p)[rows] - measured) / sigma).ravel()
+        return np.where(logged, (rollout(model, x, u, time, p)[rows] - measured) / sigma, 0.0).ravel()
 
     x0[free] = optimize.least_squares(residuals, x0[free], method="lm").x
     return x0
@@ -331,9 +334,12 @@ class _Problem:
         self.h[0, : n - 1] = np.diff(log.time)
         self.measured = np.zeros((len(channels), padded))
         self.weight = np.zeros((len(channels), padded))
+        self.observed = np.zeros((len(channels), padded), dtype=bool)
         for c, name in enumerate(channels):
-            self.measured[c, :n] = log.track[name]
-            self.weight[c, :n] = 1.0 / noise[name]
+            logged = np.isfinite(log.track[name])  # a track logged at a lower rate is NaN in between
+            self.observed[c, :n] = logged
+            self.measured[c, :n] = np.where(logged, log.track[name], 0.0)
+            self.weight[c, :n] = np.where(logged, 1.0 / noise[name], 0.0)
         self.rows = np.array([model.state_index(c) for c in channels])
 
         self.p0 = model.param_values(vehicle)
@@ -388,11 +394,11 @@ class _Problem:
         mask = np.zeros_like(values)
         nodes = np.arange(N) * steps
         values[self.rows] = self.measured
-        mask[np.ix_(self.rows, nodes)] = 1.0
+        mask[np.ix_(self.rows, nodes)] = self.observed[:, nodes]
         time = np.concatenate([[0.0], np.cumsum(self.h[0])])
         states = rollout_with_resets(self.model, np.zeros(nx), self.inputs, time, self.p0, values, mask)
         guess = states[:, nodes]
-        guess[self.rows] = self.measured[:, nodes]
+        guess[self.rows] = np.where(self.observed[:, nodes], self.measured[:, nodes], guess[self.rows])
         return guess
 
     def _structure(self):

@@ -262,7 +262,7 @@ def read_log(path: str | Path) -> Log:
 
 
 def write_log(path: str | Path, time: np.ndarray, columns: dict) -> Path:
-    """Write a CSV mission log (the contract :func:`read_log` reads) atomically, every column on every row.
+    """Write a CSV mission log (the contract :func:`read_log` reads) atomically; NaN is an empty cell.
 
     Parameters
     ----------
@@ -270,7 +270,8 @@ def write_log(path: str | Path, time: np.ndarray, columns: dict) -> Path:
     time : ndarray, shape (n,)
         Row time stamps [s], strictly increasing.
     columns : dict of str to ndarray, shape (n,)
-        Command or logged-track column name -> values in the column's user unit (degrees, RPM, m, m/s).
+        Command or logged-track column name -> values in the column's user unit (degrees, RPM, m, m/s);
+        NaN where the channel has no sample at that row.
 
     Returns
     -------
@@ -288,5 +289,5 @@ def write_log(path: str | Path, time: np.ndarray, columns: dict) -> Path:
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(["time", *columns])
-    writer.writerows([f"{v:.10g}" for v in row] for row in data)
+    writer.writerows([f"{v:.10g}" if np.isfinite(v) else "" for v in row] for row in data)
     return atomic_write_text(path, buffer.getvalue())
