@@ -7,10 +7,10 @@ import sys
 
 from .. import __version__
 from ..errors import AuvsymError
-from . import equations, vehicle
+from . import dock, equations, vehicle
 
 #: Command modules, in --help order. A new command adds its module here.
-COMMANDS = [vehicle, equations]
+COMMANDS = [vehicle, equations, dock]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,70 @@
+"""``auvsym dock`` (solve, verify and plot one docking scenario) and ``auvsym dock-study`` (Monte-Carlo)."""
+
+from __future__ import annotations
+
+import time
+
+
+def register(sub) -> None:
+    dock = sub.add_parser("dock", help="optimal docking approach: solve, verify in closed loop, plot")
+    dock.add_argument("scenario", nargs="?", default="default",
+                      help="scenario TOML file or bundled scenario name (default: the bundled 'default')")
+    dock.add_argument("--solver", choices=("ipopt", "fatrop"), default="ipopt")
+    dock.add_argument("--transcription", choices=("shooting", "collocation"), default=None,
+                      help="override the scenario's transcription")
+    dock.add_argument("--plot", metavar="DIR", default="docking_plots", help="folder for the figures")
+    dock.add_argument("--out", metavar="FILE", default=None,
+                      help="trajectory CSV (default: DIR/trajectory.csv)")
+    dock.set_defaults(run=_dock)
+    study = sub.add_parser("dock-study", help="Monte-Carlo capture probability of a docking scenario")
+    study.add_argument("scenario", help="scenario TOML file or bundled scenario name")
+    study.add_argument("--runs", type=int, default=200)
+    study.add_argument("--seed", type=int, default=0)
+    study.add_argument("--workers", type=int, default=1, help="local worker processes")
+    study.add_argument("--dask", metavar="ADDRESS", default=None, help="dask.distributed scheduler address")
+    study.add_argument("--out", metavar="FILE", default=None, help="per-run results CSV")
+    study.set_defaults(run=_study)
+
+
+def _dock(args) -> int:
+    from pathlib import Path
+
+    from ocp import DockingProblem, Solver, load_scenario
+    from ocp.plots import write_csv, write_plots
+    from ocp.verify import defects, track_tvlqr
+
+    scenario = load_scenario(args.scenario)
+    print(f"scenario {scenario.name}: {scenario.description}")
+    start = time.perf_counter()
+    problem = DockingProblem(scenario, transcription=args.transcription)
+    solver = Solver(problem, args.solver)
+    built = time.perf_counter() - start
+    solution = solver.solve()
+    print(f"{args.solver} ({problem.transcription}, N = {problem.N}): {solution.status} in {solution.iterations} "
+          f"iterations, {solution.solve_time:.2f} s (problem built in {built:.2f} s)")
+    print(f"final time {solution.T:.2f} s, energy {solution.energy:.0f} J, max constraint violation "
+          f"{solution.max_violation:.1e}")
+    print(f"re-simulation (CVODES) max defect per interval: {defects(problem, solution).max():.2e}")
+    outcome = track_tvlqr(problem, solution)
+    print(f"closed loop (TVLQR) at the dock plane: {outcome.summary()}")
+    folder = Path(args.plot)
+    csv = write_csv(Path(args.out) if args.out else folder / "trajectory.csv", problem, solution)
+    figures = write_plots(folder, problem, solution, outcome)
+    print(f"wrote {csv} and {len(figures)} figures in {folder}/")
+    return 0
+
+
+def _study(args) -> int:
+    from ocp import load_scenario
+    from ocp.study import run_study
+
+    scenario = load_scenario(args.scenario)
+    result = run_study(scenario, runs=args.runs, seed=args.seed, workers=args.workers, dask_address=args.dask,
+                       progress=True)
+    print(result.summary())
+    if args.out:
+        result.write_csv(args.out)
+        print(f"wrote {args.out}")
+    return 0
+
+

@@ -1,0 +1,156 @@
+"""Trajectory file and figures of a docking solution (matplotlib, Agg backend: no screen needed)."""
+
+from __future__ import annotations
+
+import io
+import math
+from pathlib import Path
+
+import numpy as np
+
+from auvsym.io import atomic_write_bytes, atomic_write_text
+
+__all__ = ["trajectory_table", "write_csv", "write_plots"]
+
+
+def trajectory_table(problem, solution) -> tuple[list[str], np.ndarray]:
+    """Columns (names with units) and rows of the optimal trajectory at the nodes, in user units
+    (degrees, RPM)."""
+    dyn = problem.dyn
+    X = solution.X
+    along, lateral, vertical, heading, pitch = problem.dock_frame(X)
+    names, cols = ["t [s]"], [solution.t]
+    for j, n in enumerate(dyn.state_names):
+        angle = n in ("q", "r", "theta", "psi")
+        unit = {"u": "m/s", "v": "m/s", "w": "m/s", "q": "deg/s", "r": "deg/s", "theta": "deg", "psi": "deg"}.get(n, "m")
+        names.append(f"{n} [{unit}]")
+        cols.append(np.degrees(X[:, j]) if angle else X[:, j])
+    for j, n in enumerate(dyn.actuator_names):
+        value = dyn.actuator_scale[j] * X[:, dyn.nx + j]
+        names.append(f"{n} [{'deg' if n.startswith('delta') else 'RPM'}]")
+        cols.append(np.degrees(value) if n.startswith("delta") else value)
+    names += ["along [m]", "lateral [m]", "vertical [m]"]
+    cols += [along, lateral, vertical]
+    return names, np.column_stack(cols)
+
+
+def write_csv(path, problem, solution) -> Path:
+    """Write the trajectory table as CSV (atomically)."""
+    names, rows = trajectory_table(problem, solution)
+    buffer = io.StringIO()
+    buffer.write(",".join(names) + "\n")
+    np.savetxt(buffer, rows, delimiter=",", fmt="%.9g")
+    return atomic_write_text(path, buffer.getvalue())
+
+
+def _save(fig, path):
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110, bbox_inches="tight")
+    atomic_write_bytes(path, buffer.getvalue())
+
+
+def write_plots(folder, problem, solution, closed_loop=None) -> list[Path]:
+    """Write the figures into ``folder``: ``path3d.png`` (with the funnel), ``offsets.png`` (depth and
+    lateral offset vs distance), ``speed.png``, ``actuators.png``, ``ctt_vs_fins.png``.
+
+    ``closed_loop`` (a :class:`ocp.verify.DockingOutcome`) is drawn beside the plan when given.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    sc, dyn = problem.scenario, problem.dyn
+    along, lateral, vertical, heading, pitch = problem.dock_frame(solution.X)
+    written = []
+
+    # 3D path in the dock frame with the funnel cone
+    fig = plt.figure(figsize=(8, 6))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(along, lateral, vertical, "b-", label="optimal plan")
+    if closed_loop is not None:
+        cl = problem.dock_frame(closed_loop.X)
+        ax.plot(cl[0], cl[1], cl[2], "r--", label="closed loop (TVLQR)")
+    fun = sc.funnel
+    d = np.linspace(0, fun["length"], 12)
+    phi = np.linspace(0, 2 * math.pi, 36)
+    D, PHI = np.meshgrid(d, phi)
+    Rr = fun["mouth_radius"] + D * math.tan(fun["half_angle"])
+    ax.plot_wireframe(-D, Rr * np.cos(PHI), Rr * np.sin(PHI), color="gray", linewidth=0.4, alpha=0.6)
+    ax.set_xlabel("along dock axis [m]")
+    ax.set_ylabel("lateral [m]")
+    ax.set_zlabel("vertical (down) [m]")
+    ax.invert_zaxis()
+    ax.legend()
+    ax.set_title(f"{sc.name}: approach path and funnel")
+    written.append(folder / "path3d.png")
+    _save(fig, written[-1])
+    plt.close(fig)
+
+    # offsets vs distance to dock
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    dist = -along
+    cone = fun["mouth_radius"] + np.clip(dist, 0, fun["length"]) * math.tan(fun["half_angle"])
+    inside = dist <= fun["length"]
+    for ax, value, label in ((axes[0], vertical, "vertical offset (down) [m]"), (axes[1], lateral, "lateral offset [m]")):
+        ax.plot(dist, value, "b-", label="plan")
+        if closed_loop is not None:
+            cl = problem.dock_frame(closed_loop.X)
+            ax.plot(-cl[0], cl[2] if ax is axes[0] else cl[1], "r--", label="closed loop")
+        ax.plot(dist[inside], cone[inside], "k:", dist[inside], -cone[inside], "k:")
+        ax.set_ylabel(label)
+        ax.grid(True)
+    axes[0].invert_yaxis()
+    axes[1].set_xlabel("distance to dock plane [m]")
+    axes[1].invert_xaxis()
+    axes[0].legend()
+    written.append(folder / "offsets.png")
+    _save(fig, written[-1])
+    plt.close(fig)
+
+    # speed
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for name in ("u", "v", "w"):
+        if name in dyn.state_names:
+            ax.plot(solution.t, solution.X[:, problem.index(name)], label=f"{name} [m/s]")
+    ax.axhline(sc.terminal["speed_max"], color="k", linestyle=":", label="max entry speed")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("body velocity [m/s]")
+    ax.grid(True)
+    ax.legend()
+    written.append(folder / "speed.png")
+    _save(fig, written[-1])
+    plt.close(fig)
+
+    # actuators
+    fig, axes = plt.subplots(dyn.na, 1, figsize=(8, 1.6 * dyn.na), sharex=True)
+    for j, name in enumerate(dyn.actuator_names):
+        value = dyn.actuator_scale[j] * solution.X[:, dyn.nx + j]
+        fin = name.startswith("delta")
+        axes[j].plot(solution.t, np.degrees(value) if fin else value)
+        axes[j].set_ylabel(f"{name}\n[{'deg' if fin else 'RPM'}]")
+        axes[j].grid(True)
+    axes[-1].set_xlabel("t [s]")
+    written.append(folder / "actuators.png")
+    _save(fig, written[-1])
+    plt.close(fig)
+
+    # CTT vs fin usage over speed (share of each actuator's limit)
+    fig, ax = plt.subplots(figsize=(8, 4))
+    u = solution.X[:, problem.index("u")]
+    for j, name in enumerate(dyn.actuator_names):
+        if name != "n_prop":
+            style = "-" if name.startswith("delta") else "--"
+            ax.plot(u, np.abs(solution.X[:, dyn.nx + j]), style, label=name)
+    ax.set_xlabel("surge speed u [m/s]")
+    ax.set_ylabel("|actuator| / limit")
+    ax.set_title("fins (solid) vs cross-tunnel thrusters (dashed) along the approach")
+    ax.invert_xaxis()
+    ax.grid(True)
+    ax.legend(fontsize=8)
+    written.append(folder / "ctt_vs_fins.png")
+    _save(fig, written[-1])
+    plt.close(fig)
+    return written

@@ -1,0 +1,233 @@
+"""Docking scenarios as data: a TOML file → a validated, immutable :class:`Scenario` (SI units, radians).
+
+Files use degrees, RPM and metres at the boundary; everything is converted once here. Every key has a
+type, a unit and an allowed range, and an error names the file, the key and the range.
+
+Frames: the dock is at NED position ``dock.position`` with its axis pointing along the heading
+``dock.heading_deg`` (the direction the vehicle travels when it enters). Dock-frame coordinates of a
+point are *along* (metres past the dock plane: negative before the dock), *lateral* (starboard of the
+axis when looking along it) and *vertical* (down, relative to the dock depth).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field, replace
+from importlib import resources
+from pathlib import Path
+
+from auvsym.errors import AuvsymError
+
+__all__ = ["Scenario", "ScenarioError", "load_scenario", "bundled_scenarios", "DEFAULT_SCENARIO"]
+
+DEFAULT_SCENARIO = "default"
+_DEG = math.pi / 180.0
+
+
+class ScenarioError(AuvsymError, ValueError):
+    """A scenario file is malformed or asks for something impossible (names the file and key)."""
+
+
+# section -> key -> (default, minimum, maximum, factor to SI, unit shown in errors)
+# ``None`` as default means the key is required; a factor of _DEG converts degrees to radians.
+_SPEC: dict[str, dict[str, tuple]] = {
+    "vehicle": {"name": ("remus100_cavr", None, None, None, ""), "dof": (6, 3, 6, None, "")},
+    "dock": {"x": (0.0, -1e5, 1e5, 1.0, "m"), "y": (0.0, -1e5, 1e5, 1.0, "m"), "depth": (10.0, 0.0, 1e4, 1.0, "m"),
+             "heading_deg": (0.0, -360.0, 360.0, _DEG, "deg")},
+    "funnel": {"mouth_radius": (0.25, 0.01, 10.0, 1.0, "m"), "half_angle_deg": (19.0, 0.0, 80.0, _DEG, "deg"),
+               "length": (10.0, 0.0, 1e3, 1.0, "m")},
+    "terminal": {"lateral_tol": (0.05, 0.001, 10.0, 1.0, "m"), "vertical_tol": (0.05, 0.001, 10.0, 1.0, "m"),
+                 "heading_tol_deg": (1.0, 0.01, 90.0, _DEG, "deg"), "pitch_tol_deg": (1.0, 0.01, 90.0, _DEG, "deg"),
+                 "speed_max": (0.3, 0.0, 5.0, 1.0, "m/s"), "speed_min": (0.0, 0.0, 5.0, 1.0, "m/s")},
+    "initial": {"along": (-40.0, -1e4, 0.0, 1.0, "m"), "lateral": (0.0, -1e4, 1e4, 1.0, "m"),
+                "vertical": (0.0, -1e4, 1e4, 1.0, "m"), "heading_deg": (0.0, -180.0, 180.0, _DEG, "deg"),
+                "pitch_deg": (0.0, -60.0, 60.0, _DEG, "deg"), "speed": (1.5, 0.0, 3.0, 1.0, "m/s")},
+    "current": {"north": (0.0, -3.0, 3.0, 1.0, "m/s"), "east": (0.0, -3.0, 3.0, 1.0, "m/s"),
+                "down": (0.0, -1.0, 1.0, 1.0, "m/s")},
+    "limits": {"pitch_max_deg": (30.0, 1.0, 89.0, _DEG, "deg"), "depth_min": (0.5, 0.0, 1e4, 1.0, "m"),
+               "seabed_depth": (1e4, 0.0, 1e4, 1.0, "m"), "n_prop_max": (2000.0, 0.0, 1e4, 1.0, "RPM"),
+               "n_prop_min": (0.0, -1e4, 1e4, 1.0, "RPM"), "fin_max_deg": (13.6, 0.0, 45.0, _DEG, "deg"),
+               "ctt_max": (5000.0, 0.0, 2e4, 1.0, "RPM"), "n_prop_rate": (500.0, 1.0, 1e5, 1.0, "RPM/s"),
+               "fin_rate_deg": (20.0, 0.1, 1e3, _DEG, "deg/s"), "ctt_rate": (5000.0, 1.0, 1e6, 1.0, "RPM/s")},
+    "objective": {"kind": ("weighted", None, None, None, ""), "time": (1.0, 0.0, 1e6, 1.0, "1/s"),
+                  "energy": (0.01, 0.0, 1e6, 1.0, "1/J"), "smoothness": (1.0, 0.0, 1e6, 1.0, ""),
+                  "centring": (1.0, 0.0, 1e6, 1.0, "")},
+    "time": {"final": ("free", None, None, None, ""), "min": (5.0, 0.1, 1e5, 1.0, "s"),
+             "max": (300.0, 0.1, 1e5, 1.0, "s")},
+    "discretisation": {"intervals": (50, 2, 2000, None, ""), "transcription": ("shooting", None, None, None, ""),
+                       "substeps": (2, 1, 50, None, ""), "degree": (3, 1, 9, None, "")},
+    "energy_model": {"ctt_tunnel_diameter": (0.0762, 0.005, 1.0, 1.0, "m")},
+}
+_CHOICES = {("objective", "kind"): ("time", "energy", "smoothness", "weighted"),
+            ("discretisation", "transcription"): ("shooting", "collocation")}
+_TOP = ("name", "description")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A docking problem in SI units and radians (see the module docstring for the dock frame).
+
+    Sections are plain dicts of floats keyed as in the file but without ``_deg`` (angles in rad):
+    ``dock``, ``funnel``, ``terminal``, ``initial``, ``current``, ``limits``, ``objective``, ``time``,
+    ``discretisation``, ``energy_model``. ``final_time`` is None for a free final time.
+    """
+
+    name: str
+    description: str
+    origin: str
+    vehicle: str
+    dof: int
+    dock: dict = field(repr=False)
+    funnel: dict = field(repr=False)
+    terminal: dict = field(repr=False)
+    initial: dict = field(repr=False)
+    current: dict = field(repr=False)
+    limits: dict = field(repr=False)
+    objective: dict = field(repr=False)
+    time: dict = field(repr=False)
+    discretisation: dict = field(repr=False)
+    energy_model: dict = field(repr=False)
+
+    @property
+    def final_time(self) -> float | None:
+        return None if self.time["final"] == "free" else float(self.time["final"])
+
+    @property
+    def current_ned(self) -> tuple[float, float, float]:
+        """Ocean current (north, east, down) [m/s]."""
+        return (self.current["north"], self.current["east"], self.current["down"])
+
+    def with_changes(self, **sections) -> Scenario:
+        """A copy with some keys changed, e.g. ``with_changes(initial={"speed": 1.0})`` (SI units),
+        validated like a file."""
+        updated = {name: {**getattr(self, name), **values} for name, values in sections.items()}
+        scenario = replace(self, **updated)
+        _check_consistency(scenario, self.origin)
+        return scenario
+
+
+def bundled_scenarios() -> list[str]:
+    """Names of the scenarios shipped in ``ocp/scenarios``."""
+    folder = resources.files("ocp") / "scenarios"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def load_scenario(name_or_path: str | Path = DEFAULT_SCENARIO) -> Scenario:
+    """Load a bundled scenario by name or a scenario TOML file by path and validate it.
+
+    Raises
+    ------
+    ScenarioError
+        Unknown name, unreadable file, invalid TOML, unknown key, wrong type or value out of range.
+    """
+    path = Path(name_or_path)
+    if path.suffix == ".toml" or path.exists():
+        label = str(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise ScenarioError(f"{label}: cannot read scenario file ({exc.strerror})") from None
+    else:
+        names = bundled_scenarios()
+        if str(name_or_path) not in names:
+            raise ScenarioError(f"unknown scenario {name_or_path!r}: not a file and not one of {', '.join(names)}")
+        label = f"{name_or_path} (bundled)"
+        text = (resources.files("ocp") / "scenarios" / f"{name_or_path}.toml").read_text(encoding="utf-8")
+    try:
+        document = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{label}: not valid TOML: {exc}") from None
+    return parse_scenario(document, label)
+
+
+def parse_scenario(document: dict, label: str = "<scenario>") -> Scenario:
+    """Validate a parsed TOML document (see :func:`load_scenario`)."""
+    unknown = [k for k in document if k not in _SPEC and k not in _TOP]
+    if unknown:
+        raise ScenarioError(f"{label}: unknown section {unknown[0]!r}; allowed: {', '.join([*_TOP, *_SPEC])}")
+    sections = {}
+    for section, spec in _SPEC.items():
+        given = document.get(section, {})
+        if not isinstance(given, dict):
+            raise ScenarioError(f"{label}: [{section}] must be a table")
+        extra = [k for k in given if k not in spec]
+        if extra:
+            raise ScenarioError(f"{label}: {section}.{extra[0]} is not a known key; allowed: {', '.join(spec)}")
+        sections[section] = {_si_name(k): _value(label, section, k, given.get(k, s[0]), s) for k, s in spec.items()}
+    for key in _TOP:
+        if key in document and not isinstance(document[key], str):
+            raise ScenarioError(f"{label}: {key} must be a string")
+    vehicle = sections.pop("vehicle")
+    scenario = Scenario(name=document.get("name", Path(label.split(" ")[0]).stem),
+                        description=document.get("description", ""), origin=label, vehicle=vehicle["name"],
+                        dof=vehicle["dof"], **sections)
+    _check_consistency(scenario, label)
+    return scenario
+
+
+def _si_name(key: str) -> str:
+    return key[:-4] if key.endswith("_deg") else key
+
+
+def _value(label, section, key, value, spec):
+    default, low, high, factor, unit = spec
+    where = f"{label}: {section}.{key}"
+    if (section, key) in _CHOICES:
+        if value not in _CHOICES[section, key]:
+            raise ScenarioError(f"{where} = {value!r} is not one of {', '.join(_CHOICES[section, key])}")
+        return value
+    if section == "time" and key == "final":
+        if value == "free":
+            return value
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.1 <= value <= 1e5:
+            raise ScenarioError(f"{where} must be \"free\" or a number of seconds in [0.1, 100000]")
+        return float(value)
+    if isinstance(default, str):
+        if not isinstance(value, str):
+            raise ScenarioError(f"{where} must be a string")
+        return value
+    if isinstance(default, int) and not isinstance(default, bool):
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ScenarioError(f"{where} must be an integer in [{low}, {high}]")
+        if section == "vehicle" and key == "dof" and value not in (3, 6):
+            raise ScenarioError(f"{where} = {value} must be 3 or 6")
+        if not low <= value <= high:
+            raise ScenarioError(f"{where} = {value} is outside [{low}, {high}]")
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ScenarioError(f"{where} must be a finite number [{unit}]")
+    if not low <= value <= high:
+        raise ScenarioError(f"{where} = {value} {unit} is outside [{low}, {high}] {unit}")
+    return float(value) * factor
+
+
+def _check_consistency(s: Scenario, label: str) -> None:
+    """Cross-key checks: things each key allows alone but not together."""
+    if s.terminal["speed_min"] > s.terminal["speed_max"]:
+        raise ScenarioError(f"{label}: terminal.speed_min ({s.terminal['speed_min']} m/s) exceeds "
+                            f"terminal.speed_max ({s.terminal['speed_max']} m/s)")
+    if s.time["min"] >= s.time["max"]:
+        raise ScenarioError(f"{label}: time.min ({s.time['min']} s) must be below time.max ({s.time['max']} s)")
+    if s.limits["n_prop_min"] >= s.limits["n_prop_max"]:
+        raise ScenarioError(f"{label}: limits.n_prop_min must be below limits.n_prop_max")
+    if s.limits["depth_min"] >= s.limits["seabed_depth"]:
+        raise ScenarioError(f"{label}: limits.depth_min must be above (less than) limits.seabed_depth")
+    if not s.limits["depth_min"] <= s.dock["depth"] <= s.limits["seabed_depth"]:
+        raise ScenarioError(f"{label}: dock.depth = {s.dock['depth']} m is outside the water column "
+                            f"[limits.depth_min, limits.seabed_depth] = [{s.limits['depth_min']}, "
+                            f"{s.limits['seabed_depth']}] m")
+    start_depth = s.dock["depth"] + s.initial["vertical"]
+    if not s.limits["depth_min"] <= start_depth <= s.limits["seabed_depth"]:
+        raise ScenarioError(f"{label}: the start depth dock.depth + initial.vertical = {start_depth} m is outside "
+                            f"[limits.depth_min, limits.seabed_depth]")
+    if abs(s.initial["pitch"]) > s.limits["pitch_max"]:
+        raise ScenarioError(f"{label}: initial.pitch_deg exceeds limits.pitch_max_deg")
+    if s.dof == 3:
+        for section, key in (("initial", "lateral"), ("initial", "heading"), ("current", "east")):
+            if getattr(s, section)[key] != 0.0:
+                raise ScenarioError(f"{label}: {section}.{key} must be 0 with vehicle.dof = 3 (vertical-plane model)")
+        if s.dock["heading"] != 0.0:
+            raise ScenarioError(f"{label}: dock.heading_deg must be 0 with vehicle.dof = 3 (the plane is x-z)")
+    if s.final_time is not None and not s.time["min"] <= s.final_time <= s.time["max"]:
+        raise ScenarioError(f"{label}: time.final = {s.final_time} s is outside [time.min, time.max]")

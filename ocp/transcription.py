@@ -1,0 +1,178 @@
+"""Transcriptions of the vehicle ODE into one-interval CasADi functions (mapped over the horizon).
+
+The optimiser works on the *extended* state ``X = [x_r; a]``: the model's states without the inert
+ones (roll locked: p and phi are identically 0 and are dropped) and the actuator values ``a`` in
+scaled units (each actuator divided by its limit, so |a| <= 1). The control is the actuator rate
+``adot`` [scaled units / s], so actuator values are continuous and piecewise linear and rate limits
+are simple bounds. The ocean current is a fixed input of each interval (relative-velocity
+hydrodynamics come with the model).
+
+Two transcriptions of one interval of length ``h``:
+
+- :func:`shooting_interval`: explicit RK4 with ``substeps`` sub-steps, ``X_next = F(X, adot, h, c)``;
+- :func:`collocation_interval`: Legendre collocation of degree ``d``; the collocation states are extra
+  variables of the stage, and the interval returns the end state and the collocation residuals.
+
+Both are SX functions (a few thousand instructions), built once and called N times by the problem.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from auvsym.codegen.translate import CasadiModel
+
+__all__ = ["ExtendedDynamics", "extended_dynamics", "shooting_interval", "collocation_interval"]
+
+
+@dataclass(frozen=True)
+class ExtendedDynamics:
+    """The reduced model with scaled actuator states, as CasADi functions.
+
+    Attributes
+    ----------
+    ode : casadi.Function
+        ``(X[nX], adot[na], c[nc], p[np]) -> Xdot[nX]`` with ``X = [x_r; a]``.
+    state_names : tuple of str
+        Names of ``x_r`` (the model's states minus the inert ones).
+    actuator_names : tuple of str
+        Names of ``a``.
+    actuator_scale : numpy.ndarray, shape (na,)
+        Physical value of one scaled unit (RPM or rad): ``a_physical = scale * a``.
+    keep : numpy.ndarray of int
+        Indices of ``x_r`` in the model's full state vector.
+    model : auvsym.Model
+    """
+
+    ode: ca.Function
+    state_names: tuple[str, ...]
+    actuator_names: tuple[str, ...]
+    actuator_scale: np.ndarray
+    keep: np.ndarray
+    model: object
+
+    @property
+    def nx(self) -> int:
+        return len(self.state_names)
+
+    @property
+    def na(self) -> int:
+        return len(self.actuator_names)
+
+    @property
+    def nX(self) -> int:
+        return self.nx + self.na
+
+    @property
+    def nc(self) -> int:
+        return len(self.model.current_names)
+
+    def full_state(self, x_reduced: np.ndarray) -> np.ndarray:
+        """Insert the inert states (zeros): shape (..., nx) -> (..., n_model_states)."""
+        x_reduced = np.asarray(x_reduced, float)
+        full = np.zeros(x_reduced.shape[:-1] + (len(self.model.state_names),))
+        full[..., self.keep] = x_reduced
+        return full
+
+
+def extended_dynamics(model, actuator_scale: dict[str, float]) -> ExtendedDynamics:
+    """Build the extended ODE of ``model`` (an :class:`auvsym.Model` with ``current=True``).
+
+    Parameters
+    ----------
+    model : auvsym.Model
+    actuator_scale : dict
+        Actuator name -> physical value of one scaled unit (e.g. 2000 RPM, 0.237 rad).
+    """
+    if not model.current_names:
+        raise ValueError("the docking problems need a model built with current=True")
+    cm = CasadiModel(model)
+    keep = np.array([i for i, n in enumerate(model.state_names) if n not in model.inert_states], dtype=int)
+    act_idx = [model.input_index(n) for n in model.actuator_names]
+    cur_idx = [model.input_index(n) for n in model.current_names]
+    scale = np.array([actuator_scale[n] for n in model.actuator_names], float)
+    nx, na, nc = len(keep), len(act_idx), len(cur_idx)
+    X = ca.SX.sym("X", nx + na)
+    adot = ca.SX.sym("adot", na)
+    c = ca.SX.sym("c", nc)
+    x_full = ca.SX.zeros(len(model.state_names))
+    for j, i in enumerate(keep):
+        x_full[int(i)] = X[j]
+    u_full = ca.SX.zeros(len(model.input_names))
+    for j, i in enumerate(act_idx):
+        u_full[i] = scale[j] * X[nx + j]
+    for j, i in enumerate(cur_idx):
+        u_full[i] = c[j]
+    xdot_full = ca.substitute(cm.xdot, ca.vertcat(cm.x, cm.u), ca.vertcat(x_full, u_full))
+    xdot = ca.vertcat(*[xdot_full[int(i)] for i in keep], adot)
+    ode = ca.Function("dock_ode", [X, adot, c, cm.p], [xdot], ["X", "adot", "c", "p"], ["Xdot"])
+    return ExtendedDynamics(ode=ode, state_names=tuple(model.state_names[i] for i in keep),
+                            actuator_names=tuple(model.actuator_names), actuator_scale=scale, keep=keep, model=model)
+
+
+def shooting_interval(dyn: ExtendedDynamics, params: np.ndarray, substeps: int) -> ca.Function:
+    """RK4 over one interval: ``F(X, adot, h, c) -> X_next`` with the vehicle parameters ``params`` fixed.
+
+    Fixing the parameters as numbers lets CasADi fold the constant products (fewer instructions).
+    """
+    X = ca.SX.sym("X", dyn.nX)
+    adot = ca.SX.sym("adot", dyn.na)
+    h = ca.SX.sym("h")
+    c = ca.SX.sym("c", dyn.nc)
+    p = ca.DM(params)
+
+    def f(state):
+        return dyn.ode(state, adot, c, p)
+
+    step = h / substeps
+    state = X
+    for _ in range(substeps):
+        k1 = f(state)
+        k2 = f(state + step / 2 * k1)
+        k3 = f(state + step / 2 * k2)
+        k4 = f(state + step * k3)
+        state = state + step / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return ca.Function("dock_rk4", [X, adot, h, c], [state], ["X", "adot", "h", "c"], ["X_next"])
+
+
+def collocation_interval(dyn: ExtendedDynamics, params: np.ndarray, degree: int) -> ca.Function:
+    """Legendre collocation over one interval.
+
+    ``G(X, adot, Xc, h, c) -> (X_next, residual)`` with ``Xc`` the ``degree`` collocation states stacked
+    (shape ``degree * nX``); ``residual`` (same shape) must be zero.
+    """
+    tau = np.append(0.0, ca.collocation_points(degree, "legendre"))
+    C = np.zeros((degree + 1, degree + 1))
+    D = np.zeros(degree + 1)
+    for j in range(degree + 1):
+        basis = np.poly1d([1.0])
+        for r in range(degree + 1):
+            if r != j:
+                basis *= np.poly1d([1.0, -tau[r]]) / (tau[j] - tau[r])
+        D[j] = basis(1.0)
+        derivative = np.polyder(basis)
+        for r in range(degree + 1):
+            C[j, r] = derivative(tau[r])
+    X = ca.SX.sym("X", dyn.nX)
+    adot = ca.SX.sym("adot", dyn.na)
+    Xc = ca.SX.sym("Xc", dyn.nX * degree)
+    h = ca.SX.sym("h")
+    c = ca.SX.sym("c", dyn.nc)
+    p = ca.DM(params)
+    points = [X] + [Xc[j * dyn.nX:(j + 1) * dyn.nX] for j in range(degree)]
+    residuals = []
+    X_end = D[0] * X
+    for j in range(1, degree + 1):
+        slope = sum(C[r, j] * points[r] for r in range(degree + 1))
+        residuals.append(h * dyn.ode(points[j], adot, c, p) - slope)
+        X_end = X_end + D[j] * points[j]
+    return ca.Function("dock_collocation", [X, adot, Xc, h, c], [X_end, ca.vertcat(*residuals)],
+                       ["X", "adot", "Xc", "h", "c"], ["X_next", "residual"])
+
+
+def collocation_times(degree: int) -> np.ndarray:
+    """Fractions of the interval at which the collocation states sit, shape (degree,)."""
+    return np.asarray(ca.collocation_points(degree, "legendre"), float)

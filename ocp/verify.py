@@ -1,0 +1,278 @@
+"""Verification of a docking solution on the nonlinear model.
+
+- :func:`defects`: each interval re-integrated with CVODES (adaptive, tight tolerances) from the
+  solution's node state with its actuator rates; the gap to the next node is the transcription error.
+- :func:`track_tvlqr`: the closed loop that matters for an open-loop unstable vehicle. A
+  time-varying LQR is designed on the linearisations ``(A_k, B_k)`` of the RK4 interval map along the
+  optimum and flown on a plant (the nominal model, or a perturbed vehicle, another current) with fine
+  RK4 steps; the terminal errors are read where the path crosses the dock plane.
+- :func:`run_mpc`: a receding-horizon controller re-solving the NLP from the measured state every
+  ``period`` seconds, warm-started from the previous solution, on the same plant.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .problem import DockingProblem
+from .solve import Solution, Solver
+from .transcription import extended_dynamics, shooting_interval
+
+__all__ = ["defects", "DockingOutcome", "track_tvlqr", "tvlqr_gains", "run_mpc", "Plant", "make_plant"]
+
+_FEEDBACK_PER_INTERVAL = 4
+_RK4_PER_FEEDBACK = 4
+_OVERRUN = 10.0  # s: how long to keep flying after the planned final time looking for the dock plane
+
+
+def defects(problem: DockingProblem, solution: Solution) -> np.ndarray:
+    """Per-interval integration defect ``|X_sim(t_{k+1}) - X_{k+1}|_inf`` on the exact model, shape (N,).
+
+    Each interval is integrated by CVODES (reltol 1e-10) over a normalised time so one integrator
+    serves every interval length.
+    """
+    dyn = problem.dyn
+    X = ca.SX.sym("X", dyn.nX)
+    q = ca.SX.sym("q", dyn.na + dyn.nc + 1)
+    adot, c, h = q[:dyn.na], q[dyn.na:dyn.na + dyn.nc], q[-1]
+    ode = h * dyn.ode(X, adot, c, ca.DM(problem.params))
+    integ = ca.integrator("dock_defects", "cvodes", {"x": X, "p": q, "ode": ode}, 0.0, 1.0,
+                          {"reltol": 1e-10, "abstol": 1e-10})
+    h = solution.T / problem.N
+    out = []
+    for k in range(problem.N):
+        end = integ(x0=solution.X[k], p=np.r_[solution.adot[k], solution.current, h])["xf"]
+        out.append(float(np.max(np.abs(np.array(end).ravel() - solution.X[k + 1]))))
+    return np.array(out)
+
+
+def tvlqr_gains(problem: DockingProblem, solution: Solution, Q=None, R=None, Qf=None) -> np.ndarray:
+    """Time-varying LQR gains ``K_k`` (shape (N, na, nX)) for ``adot = adot_k - K_k (X - X_k)``.
+
+    Default weights: 1/(5 cm)^2 on positions, 1/(1 deg)^2 on angles, 1/(0.1)^2 on velocities
+    (m/s, rad/s), 1 on scaled actuators; R = 1/rate_limit^2; Qf = 10 Q.
+    """
+    dyn = problem.dyn
+    if Q is None:
+        weights = {"x": 0.05, "y": 0.05, "z": 0.05, "theta": math.radians(1), "psi": math.radians(1)}
+        Q = np.diag([1 / weights.get(n, 0.1) ** 2 for n in dyn.state_names] + [1.0] * dyn.na)
+    R = np.diag(1 / problem.rate_limit ** 2) if R is None else R
+    Qf = 10 * Q if Qf is None else Qf
+    X, adot, c = ca.SX.sym("X", dyn.nX), ca.SX.sym("adot", dyn.na), ca.SX.sym("c", dyn.nc)
+    h = solution.T / problem.N
+    F = problem.interval(X, adot, h, c)
+    jac = ca.Function("dock_AB", [X, adot, c], [ca.jacobian(F, X), ca.jacobian(F, adot)])
+    P = Qf
+    gains = np.zeros((problem.N, dyn.na, dyn.nX))
+    for k in reversed(range(problem.N)):
+        A, B = (np.array(m) for m in jac(solution.X[k], solution.adot[k], solution.current))
+        BtP = B.T @ P
+        K = np.linalg.solve(R + BtP @ B, BtP @ A)
+        P = Q + A.T @ P @ (A - B @ K)
+        P = 0.5 * (P + P.T)
+        gains[k] = K
+    return gains
+
+
+@dataclass(frozen=True)
+class Plant:
+    """The simulated vehicle: a one-step RK4 map of its extended ODE, its current, its parameters."""
+
+    step: ca.Function
+    current: np.ndarray
+    params: np.ndarray
+
+
+def make_plant(problem: DockingProblem, vehicle=None, current=None) -> Plant:
+    """A plant for closed-loop runs: ``vehicle`` (default: the planning vehicle) in ``current`` (default:
+    the planned current). Its step integrates one feedback period with RK4 sub-steps."""
+    if vehicle is None:
+        dyn, params = problem.dyn, problem.params
+    else:
+        model = type(problem.model)  # same options as the planning model, other coefficients
+        import auvsym
+
+        plant_model = auvsym.build_model(vehicle, dof=problem.scenario.dof)
+        assert isinstance(plant_model, model)
+        dyn = extended_dynamics(plant_model, dict(zip(problem.dyn.actuator_names, problem.dyn.actuator_scale)))
+        params = plant_model.param_values()
+    step = shooting_interval(dyn, params, _RK4_PER_FEEDBACK)
+    current = problem.current() if current is None else np.asarray(current, float)
+    return Plant(step=step, current=current, params=params)
+
+
+@dataclass(frozen=True)
+class DockingOutcome:
+    """Closed-loop result at the dock plane.
+
+    Attributes
+    ----------
+    t, X : numpy.ndarray
+        Simulated times [s] (M,) and extended states (M, nX).
+    reached : bool
+        The path crossed the dock plane (within the planned time plus an overrun).
+    time : float
+        Crossing time [s].
+    lateral, vertical : float
+        Offsets from the dock axis at the crossing [m].
+    heading, pitch : float
+        Heading error and pitch at the crossing [rad].
+    speed : float
+        Ground speed along the axis at the crossing [m/s].
+    captured : bool
+        Inside the mouth radius, |heading error| <= heading limit, speed <= speed_max + 0.05 m/s.
+    """
+
+    t: np.ndarray
+    X: np.ndarray
+    reached: bool
+    time: float
+    lateral: float
+    vertical: float
+    heading: float
+    pitch: float
+    speed: float
+    captured: bool
+
+    @property
+    def radial(self) -> float:
+        return math.hypot(self.lateral, self.vertical)
+
+    def summary(self) -> str:
+        if not self.reached:
+            return f"did not reach the dock plane (closest {-self.X[-1, 0]:.2f} m short)"
+        return (f"lateral {self.lateral * 100:+.2f} cm, vertical {self.vertical * 100:+.2f} cm, heading "
+                f"{math.degrees(self.heading):+.3f} deg, pitch {math.degrees(self.pitch):+.3f} deg, entry speed "
+                f"{self.speed:.3f} m/s at t = {self.time:.2f} s ({'captured' if self.captured else 'MISSED'})")
+
+
+def _outcome(problem, t, X, current, heading_limit) -> DockingOutcome:
+    along = problem.dock_frame(X)[0]
+    crossed = np.nonzero(along >= 0)[0]
+    if crossed.size and crossed[0] > 0:
+        i = crossed[0]
+        s = -along[i - 1] / (along[i] - along[i - 1])
+        Xc = X[i - 1] + s * (X[i] - X[i - 1])
+        tc = t[i - 1] + s * (t[i] - t[i - 1])
+        reached = True
+    else:
+        i = int(np.argmax(along))
+        Xc, tc, reached = X[i], t[i], False
+    _, lateral, vertical, heading, pitch = (float(v) for v in problem.dock_frame(Xc))
+    speed = float(problem.ground_speed_along(ca.DM(Xc), ca.DM(current)))
+    term = problem.scenario.terminal
+    captured = bool(reached and math.hypot(lateral, vertical) <= problem.scenario.funnel["mouth_radius"]
+                    and abs(heading) <= heading_limit and speed <= term["speed_max"] + 0.05)
+    return DockingOutcome(t=t, X=X, reached=reached, time=float(tc), lateral=lateral, vertical=vertical,
+                          heading=heading, pitch=pitch, speed=speed, captured=captured)
+
+
+def _clip_actuators(problem, X):
+    nx = problem.dyn.nx
+    X[nx:] = np.clip(X[nx:], problem.a_low, problem.a_high)
+    return X
+
+
+def track_tvlqr(problem: DockingProblem, solution: Solution, plant: Plant | None = None, x0=None,
+                gains: np.ndarray | None = None, heading_limit: float = math.radians(5)) -> DockingOutcome:
+    """Fly ``solution`` with TVLQR feedback on ``plant`` from ``x0`` (default: the planned start).
+
+    The feedback is updated ``4`` times per interval against the linearly interpolated reference;
+    actuator rates and values are saturated at their limits.
+    """
+    plant = make_plant(problem) if plant is None else plant
+    gains = tvlqr_gains(problem, solution) if gains is None else gains
+    N, M = problem.N, _FEEDBACK_PER_INTERVAL
+    h = solution.T / N / M
+    X = solution.X[0].copy()
+    if x0 is not None:
+        X[:problem.dyn.nx] = x0
+    times, states = [0.0], [X.copy()]
+    t = 0.0
+    for k in range(N):
+        for m in range(M):
+            ref = solution.X[k] + (m / M) * (solution.X[k + 1] - solution.X[k])
+            adot = np.clip(solution.adot[k] - gains[k] @ (X - ref), -problem.rate_limit, problem.rate_limit)
+            X = _clip_actuators(problem, np.array(plant.step(X, adot, h, plant.current)).ravel())
+            t += h
+            times.append(t)
+            states.append(X.copy())
+    # keep flying with the actuators held until the dock plane is crossed
+    while problem.dock_frame(X)[0] < 0 and t < solution.T + _OVERRUN:
+        X = _clip_actuators(problem, np.array(plant.step(X, np.zeros(problem.dyn.na), h, plant.current)).ravel())
+        t += h
+        times.append(t)
+        states.append(X.copy())
+    return _outcome(problem, np.array(times), np.array(states), plant.current, heading_limit)
+
+
+def run_mpc(problem: DockingProblem, solution: Solution, plant: Plant | None = None, period: float = 1.0,
+            solver: str = "ipopt", heading_limit: float = math.radians(5), min_horizon: float = 3.0):
+    """Receding-horizon MPC: every ``period`` s re-solve from the measured state (actuators fixed to their
+    current values), warm-started from the previous solution, and apply its rates (with the TVLQR of the
+    new plan between re-solves). Stops re-planning when less than ``min_horizon`` s remain.
+
+    Returns
+    -------
+    outcome : DockingOutcome
+    solve_times : list of float
+        Wall time of every re-solve [s].
+    iterations : list of int
+    """
+    plant = make_plant(problem) if plant is None else plant
+    warm = Solver(problem, solver, warm=True)
+    plan = solution
+    X = solution.X[0].copy()
+    times, states = [0.0], [X.copy()]
+    t, solve_times, iterations = 0.0, [], []
+    while True:
+        gains = tvlqr_gains(problem, plan)
+        h = plan.T / problem.N / _FEEDBACK_PER_INTERVAL
+        steps = max(1, int(round(period / h))) if plan.T > min_horizon else problem.N * _FEEDBACK_PER_INTERVAL
+        for j in range(steps):
+            k, m = divmod(j, _FEEDBACK_PER_INTERVAL)
+            if k >= problem.N:
+                break
+            ref = plan.X[k] + (m / _FEEDBACK_PER_INTERVAL) * (plan.X[k + 1] - plan.X[k])
+            adot = np.clip(plan.adot[k] - gains[k] @ (X - ref), -problem.rate_limit, problem.rate_limit)
+            X = _clip_actuators(problem, np.array(plant.step(X, adot, h, plant.current)).ravel())
+            t += h
+            times.append(t)
+            states.append(X.copy())
+        if plan.T <= min_horizon or problem.dock_frame(X)[0] >= 0:
+            break
+        shifted = _shift(problem, plan, steps * h)
+        try:
+            plan = warm.solve(shifted, x0=X[:problem.dyn.nx], a0=X[problem.dyn.nx:], current=plan.current)
+        except Exception:  # keep flying the old plan's tail if a re-solve fails
+            plan = shifted
+        solve_times.append(plan.solve_time)
+        iterations.append(plan.iterations)
+    while problem.dock_frame(X)[0] < 0 and t < solution.T + _OVERRUN:
+        X = _clip_actuators(problem, np.array(plant.step(X, np.zeros(problem.dyn.na), h, plant.current)).ravel())
+        t += h
+        times.append(t)
+        states.append(X.copy())
+    return _outcome(problem, np.array(times), np.array(states), plant.current, heading_limit), solve_times, iterations
+
+
+def _shift(problem, plan: Solution, elapsed: float) -> Solution:
+    """The remaining part of ``plan`` after ``elapsed`` s, resampled on N intervals (a warm start)."""
+    T = max(plan.T - elapsed, problem.scenario.time["min"])
+    nodes = elapsed + np.linspace(0, T, problem.N + 1)
+    X = np.column_stack([np.interp(nodes, plan.t, plan.X[:, j]) for j in range(plan.X.shape[1])])
+    mid = 0.5 * (nodes[:-1] + nodes[1:])
+    adot = np.column_stack([np.interp(mid, plan.t[:-1], plan.adot[:, j]) for j in range(plan.adot.shape[1])])
+    lay = problem.layout
+    Xc = None
+    if lay.ncol:
+        Xc = np.tile(X[:-1], problem.degree)
+    w = lay.join(X, T, adot, Xc)
+    return Solution(w=w, X=X, adot=adot, T=T, t=np.linspace(0, T, problem.N + 1), success=plan.success,
+                    status="shifted", iterations=0, solve_time=0.0, cost=plan.cost, energy=plan.energy,
+                    smoothness=plan.smoothness, max_violation=np.nan, lam_g=plan.lam_g, lam_x=plan.lam_x,
+                    current=plan.current)
