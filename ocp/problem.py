@@ -8,7 +8,7 @@ stage ``k`` come together: dynamics gap, collocation residuals, path constraints
 
 Constraints (dock frame, see :mod:`ocp.scenario`):
 
-- initial state: ``x_r(0)`` is a parameter; initial actuators are free or fixed (solve-time switch);
+- initial state: ``x_r(0)`` is a parameter; initial actuators are free or fixed by their bounds at solve time;
 - dock plane never passed before the end (``along <= 0``), reached at the end (``along = 0``);
 - funnel: ``lateral^2 + vertical^2 <= R(d)^2`` with ``d = -along`` and
   ``R = r_mouth + d tan(alpha) + 10 softplus(d - L)``: the cone, opening so fast beyond the funnel
@@ -97,8 +97,9 @@ class DockingProblem:
     """
 
     def __init__(self, scenario: Scenario, vehicle=None, transcription: str | None = None,
-                 intervals: int | None = None):
+                 intervals: int | None = None, symbolic: str = "MX"):
         self.scenario = scenario
+        self.symbolic = symbolic
         self.vehicle = vehicle if vehicle is not None else auvsym.load_vehicle(scenario.vehicle)
         self.model = auvsym.build_model(self.vehicle, dof=scenario.dof)
         self.params = self.model.param_values()
@@ -209,10 +210,10 @@ class DockingProblem:
     def _build(self) -> None:
         sc, lay, dyn = self.scenario, self.layout, self.dyn
         nX, na = dyn.nX, dyn.na
-        x0 = ca.SX.sym("x0", dyn.nx)
-        a0 = ca.SX.sym("a0", na)
-        c = ca.SX.sym("c", dyn.nc)
-        w = ca.SX.sym("w", lay.size)
+        sym = ca.MX.sym if self.symbolic == "MX" else ca.SX.sym
+        x0 = sym("x0", dyn.nx)
+        c = sym("c", dyn.nc)
+        w = sym("w", lay.size)
         stage = [w[k * lay.stage:(k + 1) * lay.stage] for k in range(lay.N)]
         Xs = [s[:nX] for s in stage] + [w[lay.N * lay.stage:lay.N * lay.stage + nX]]
         Ts = [s[nX] for s in stage] + [w[-1]]
@@ -232,14 +233,10 @@ class DockingProblem:
         fun, lim, term = sc.funnel, sc.limits, sc.terminal
         tan_alpha = math.tan(fun["half_angle"])
         energy, smooth = 0, 0
-        self._init_rows = None
         for k in range(lay.N + 1):
             X, T = Xs[k], Ts[k]
             if k == 0:
-                start = len(lbg)
                 add(X[:dyn.nx] - x0, 0.0, 0.0, "initial state")
-                add(X[dyn.nx:] - a0, 0.0, 0.0, "initial actuators")
-                self._init_rows = np.arange(start + dyn.nx, start + nX)
             if k < lay.N:
                 h = T / lay.N
                 if self.collocation is None:
@@ -283,7 +280,7 @@ class DockingProblem:
         self.equality = equality
         self.lbg = np.array(lbg)
         self.ubg = np.array(ubg)
-        self.nlp = {"x": w, "p": ca.vertcat(x0, a0, c), "f": J, "g": ca.vertcat(*g)}
+        self.nlp = {"x": w, "p": ca.vertcat(x0, c), "f": J, "g": ca.vertcat(*g)}
         self.metrics = ca.Function("dock_metrics", [w, c], [Ts[-1], energy, smooth], ["w", "c"],
                                    ["T", "energy", "smoothness"])
         self._bounds()
@@ -312,16 +309,22 @@ class DockingProblem:
         self.lbx[:dyn.nx] = -np.inf
         self.ubx[:dyn.nx] = np.inf
 
-    def parameters(self, x0=None, a0=None, current=None) -> np.ndarray:
-        """NLP parameter vector ``[x0; a0; c]`` (defaults: the scenario's start, zero actuators, its current)."""
+    def parameters(self, x0=None, current=None) -> np.ndarray:
+        """NLP parameter vector ``[x0; c]`` (defaults: the scenario's start and current)."""
         x0 = self.initial_state() if x0 is None else np.asarray(x0, float)
-        a0 = np.zeros(self.dyn.na) if a0 is None else np.asarray(a0, float)
         current = self.current() if current is None else np.asarray(current, float)
-        return np.concatenate([x0, a0, current])
+        return np.concatenate([x0, current])
 
-    def constraint_bounds(self, fix_initial_actuators: bool) -> tuple[np.ndarray, np.ndarray]:
-        """(lbg, ubg); the initial actuators are free unless ``fix_initial_actuators``."""
-        lbg, ubg = self.lbg.copy(), self.ubg.copy()
-        if not fix_initial_actuators:
-            lbg[self._init_rows], ubg[self._init_rows] = -np.inf, np.inf
-        return lbg, ubg
+    def variable_bounds(self, a0=None):
+        """(lbx, ubx); the initial actuators (scaled) are fixed to ``a0`` when given, else free in their limits.
+
+        Works on numbers and on CasADi symbols (for the parametric solve)."""
+        if a0 is None:
+            return self.lbx, self.ubx
+        nx, na = self.dyn.nx, self.dyn.na
+        if isinstance(a0, (ca.SX, ca.MX)):
+            lbx, ubx = ca.DM(self.lbx), ca.DM(self.ubx)
+            return (ca.vertcat(lbx[:nx], a0, lbx[nx + na:]), ca.vertcat(ubx[:nx], a0, ubx[nx + na:]))
+        lbx, ubx = self.lbx.copy(), self.ubx.copy()
+        lbx[nx:nx + na] = ubx[nx:nx + na] = a0
+        return lbx, ubx

@@ -118,9 +118,9 @@ class Solver:
         to the scenario's. With ``check`` an infeasible result raises :class:`InfeasibleError`.
         """
         problem = self.problem
-        args = {"lbx": problem.lbx, "ubx": problem.ubx}
-        args["lbg"], args["ubg"] = problem.constraint_bounds(fix_initial_actuators=a0 is not None)
-        args["p"] = problem.parameters(x0, a0, current)
+        args = {"lbg": problem.lbg, "ubg": problem.ubg}
+        args["lbx"], args["ubx"] = problem.variable_bounds(a0)
+        args["p"] = problem.parameters(x0, current)
         current_value = args["p"][-problem.dyn.nc:]
         if isinstance(guess, Solution):
             args.update(x0=guess.w, lam_x0=guess.lam_x, lam_g0=guess.lam_g)
@@ -159,8 +159,8 @@ class Solver:
         x0 = ca.MX.sym("x0", problem.dyn.nx)
         a0 = ca.MX.sym("a0", problem.dyn.na)
         c = ca.MX.sym("c", problem.dyn.nc)
-        lbg, ubg = problem.constraint_bounds(fix_initial_actuators=True)
-        result = self.solver(x0=w0, p=ca.vertcat(x0, a0, c), lbx=problem.lbx, ubx=problem.ubx, lbg=lbg, ubg=ubg)
+        lbx, ubx = problem.variable_bounds(a0)
+        result = self.solver(x0=w0, p=ca.vertcat(x0, c), lbx=lbx, ubx=ubx, lbg=problem.lbg, ubg=problem.ubg)
         return ca.Function("dock_solve", [w0, x0, a0, c], [result["x"], result["f"]], ["w0", "x0", "a0", "c"],
                            ["w", "cost"])
 

@@ -1,0 +1,153 @@
+"""Docking optimal control: transcriptions and solvers agree, an analytic optimum is matched, an
+infeasible scenario is reported with its binding constraint, and the solution holds in closed loop."""
+
+import math
+from types import SimpleNamespace
+
+import casadi as ca
+import numpy as np
+import pytest
+
+import auvsym.cli
+import ocp
+from ocp import verify
+from ocp.transcription import ExtendedDynamics, collocation_interval, shooting_interval
+
+
+@pytest.fixture(scope="module")
+def small():
+    """The 3DOF descend-and-dock scenario on 20 intervals."""
+    return ocp.load_scenario("vertical_plane").with_changes(discretisation={"intervals": 20})
+
+
+@pytest.fixture(scope="module")
+def solutions(small):
+    out = {}
+    for transcription in ("shooting", "collocation"):
+        problem = ocp.DockingProblem(small, transcription=transcription)
+        for solver in ("ipopt", "fatrop"):
+            out[transcription, solver] = (problem, ocp.Solver(problem, solver).solve())
+    return out
+
+
+def test_both_solvers_reach_the_same_optimum(solutions):
+    for transcription in ("shooting", "collocation"):
+        (_, a), (_, b) = solutions[transcription, "ipopt"], solutions[transcription, "fatrop"]
+        assert a.success and b.success
+        assert b.cost == pytest.approx(a.cost, rel=1e-5)
+        assert b.T == pytest.approx(a.T, rel=1e-4)
+        assert np.max(np.abs(a.X - b.X)) < 1e-3
+
+
+def test_transcriptions_agree_to_discretisation_error(solutions):
+    (_, shoot), (_, coll) = solutions["shooting", "ipopt"], solutions["collocation", "ipopt"]
+    assert coll.T == pytest.approx(shoot.T, rel=0.02)
+    assert coll.cost == pytest.approx(shoot.cost, rel=0.01)
+
+
+def test_solution_meets_the_docking_constraints(solutions, small):
+    problem, sol = solutions["shooting", "ipopt"]
+    along, _, vertical, _, pitch = problem.dock_frame(sol.X)
+    assert along[-1] == pytest.approx(0.0, abs=1e-6)
+    assert np.all(along <= 1e-6)
+    assert abs(vertical[-1]) <= small.terminal["vertical_tol"] + 1e-6
+    assert abs(pitch[-1]) <= small.terminal["pitch_tol"] + 1e-6
+    speed = float(problem.ground_speed_along(ca.DM(sol.X[-1]), ca.DM(sol.current)))
+    assert small.terminal["speed_min"] - 1e-6 <= speed <= small.terminal["speed_max"] + 1e-6
+    assert np.all(np.abs(sol.adot) <= problem.rate_limit + 1e-6)
+    assert sol.max_violation < 1e-6
+
+
+def test_defects_small_and_tvlqr_docks(solutions, small):
+    problem, sol = solutions["shooting", "ipopt"]
+    assert verify.defects(problem, sol).max() < 1e-2
+    outcome = verify.track_tvlqr(problem, sol)
+    assert outcome.reached and outcome.captured
+    assert abs(outcome.vertical) < 0.02
+    assert abs(math.degrees(outcome.pitch)) < 1.0
+
+
+def test_tvlqr_rejects_an_initial_offset_open_loop_does_not_matter(solutions):
+    problem, sol = solutions["shooting", "ipopt"]
+    x0 = sol.X[0, :problem.dyn.nx].copy()
+    x0[problem.index("z")] += 0.3
+    outcome = verify.track_tvlqr(problem, sol, x0=x0)
+    assert outcome.reached and abs(outcome.vertical) < 0.05
+
+
+def test_infeasible_entry_speed_against_current_names_binding_constraint(small):
+    # 0.5 m/s of current pushes the vehicle into the dock; the propeller cannot reverse (n >= 0), so a
+    # 0.1 m/s entry speed over ground cannot be held
+    bad = small.with_changes(current={"north": 0.5}, terminal={"speed_max": 0.1})
+    with pytest.raises(ocp.InfeasibleError) as info:
+        ocp.Solver(ocp.DockingProblem(bad)).solve()
+    assert info.value.binding == "terminal entry speed"
+    assert info.value.violation > 0.1
+    assert "terminal entry speed" in str(info.value)
+
+
+def test_warm_start_and_parametric_function(solutions):
+    problem, sol = solutions["shooting", "ipopt"]
+    warm = ocp.Solver(problem, warm=True).solve(sol)
+    assert warm.iterations < sol.iterations
+    assert warm.cost == pytest.approx(sol.cost, rel=1e-6)
+    solve_fn = ocp.Solver(problem).parametric()
+    a0 = sol.X[0, problem.dyn.nx:]
+    w, cost = solve_fn(sol.w, sol.X[0, :problem.dyn.nx], a0, sol.current)
+    assert float(cost) == pytest.approx(sol.cost, rel=1e-5)
+
+
+def _double_integrator():
+    """x' = v, v' = a (the extended state carries a; the control is its rate, the jerk)."""
+    X, adot, c, p = ca.SX.sym("X", 3), ca.SX.sym("adot", 1), ca.SX.sym("c", 1), ca.SX.sym("p", 0)
+    ode = ca.Function("di", [X, adot, c, p], [ca.vertcat(X[1], X[2], adot)])
+    return ExtendedDynamics(ode=ode, state_names=("x", "v"), actuator_names=("a",), actuator_scale=np.ones(1),
+                            keep=np.arange(2), model=SimpleNamespace(current_names=("current_x",)))
+
+
+@pytest.mark.parametrize("transcription", ["shooting", "collocation"])
+def test_minimum_jerk_transfer_matches_analytic_optimum(transcription):
+    """Rest-to-rest transfer of 1 m in T with zero end accelerations minimising int jerk^2: the optimum is
+    x = 10 s^3 - 15 s^4 + 6 s^5 (s = t/T) with cost 720 / T^5 and peak speed 1.875 / T."""
+    dyn, N, T = _double_integrator(), 40, 2.0
+    h = T / N
+    shoot = shooting_interval(dyn, np.zeros(0), 2)
+    coll = collocation_interval(dyn, np.zeros(0), 3)
+    Xs = [ca.MX.sym(f"X{k}", 3) for k in range(N + 1)]
+    Us = [ca.MX.sym(f"U{k}", 1) for k in range(N)]
+    Cs = [ca.MX.sym(f"C{k}", 9) for k in range(N)] if transcription == "collocation" else []
+    g, cost = [Xs[0] - ca.DM([0, 0, 0]), Xs[-1] - ca.DM([1, 0, 0])], 0
+    for k in range(N):
+        if transcription == "shooting":
+            g.append(Xs[k + 1] - shoot(Xs[k], Us[k], h, 0))
+        else:
+            end, residual = coll(Xs[k], Us[k], Cs[k], h, 0)
+            g += [Xs[k + 1] - end, residual]
+        cost += h * Us[k] ** 2
+    w = ca.vertcat(*Xs, *Us, *Cs)
+    solver = ca.nlpsol("mj", "ipopt", {"x": w, "f": cost, "g": ca.vertcat(*g)},
+                       {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes"})
+    result = solver(x0=0, lbg=0, ubg=0)
+    assert float(result["f"]) == pytest.approx(720 / T ** 5, rel=0.01)
+    states = np.array(result["x"][:3 * (N + 1)]).reshape(N + 1, 3)
+    s = np.linspace(0, 1, N + 1)
+    assert np.max(np.abs(states[:, 0] - (10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5))) < 2e-3
+    assert states[N // 2, 1] == pytest.approx(1.875 / T, rel=0.01)
+
+
+def test_cli_dock_default_writes_trajectory_and_plots(tmp_path, capsys):
+    code = auvsym.cli.main(["dock", "--plot", str(tmp_path / "plots")])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "Solve_Succeeded" in out and "closed loop (TVLQR) at the dock plane" in out and "captured" in out
+    for name in ("trajectory.csv", "path3d.png", "offsets.png", "speed.png", "actuators.png", "ctt_vs_fins.png"):
+        assert (tmp_path / "plots" / name).stat().st_size > 0
+    header = (tmp_path / "plots" / "trajectory.csv").read_text().splitlines()[0]
+    assert header.startswith("t [s],u [m/s]") and "n_hctt_fwd [RPM]" in header
+
+
+def test_cli_reports_bad_scenario(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[funnel]\nhalf_angle_deg = 120\n")
+    assert auvsym.cli.main(["dock", str(bad)]) == 2
+    assert "funnel.half_angle_deg = 120 deg is outside [0.0, 80.0] deg" in capsys.readouterr().err
