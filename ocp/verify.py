@@ -19,8 +19,8 @@ import casadi as ca
 import numpy as np
 
 from .problem import DockingProblem
-from .solve import Solution, Solver
-from .transcription import extended_dynamics, shooting_interval
+from .solve import InfeasibleError, Solution, Solver
+from .transcription import shooting_interval
 
 __all__ = ["defects", "DockingOutcome", "track_tvlqr", "tvlqr_gains", "run_mpc", "Plant", "make_plant"]
 
@@ -87,21 +87,19 @@ class Plant:
     params: np.ndarray
 
 
-def make_plant(problem: DockingProblem, vehicle=None, current=None) -> Plant:
-    """A plant for closed-loop runs: ``vehicle`` (default: the planning vehicle) in ``current`` (default:
-    the planned current). Its step integrates one feedback period with RK4 sub-steps."""
-    if vehicle is None:
-        dyn, params = problem.dyn, problem.params
-    else:
-        model = type(problem.model)  # same options as the planning model, other coefficients
-        import auvsym
-
-        plant_model = auvsym.build_model(vehicle, dof=problem.scenario.dof)
-        assert isinstance(plant_model, model)
-        dyn = extended_dynamics(plant_model, dict(zip(problem.dyn.actuator_names, problem.dyn.actuator_scale)))
-        params = plant_model.param_values()
+def make_plant(problem: DockingProblem, params=None, current=None) -> Plant:
+    """A plant for closed-loop runs: the planning model with parameter values ``params`` (default: the
+    planning ones; see ``problem.model.param_names``) in ``current`` (default: the planned current).
+    Its step integrates one feedback period with RK4 sub-steps."""
+    dyn = problem.dyn
+    params = problem.params if params is None else np.asarray(params, float)
+    if params.shape != problem.params.shape:
+        raise ValueError(f"plant parameters need {problem.params.size} values, got {params.size}")
     step = shooting_interval(dyn, params, _RK4_PER_FEEDBACK)
-    current = problem.current() if current is None else np.asarray(current, float)
+    current = problem.current() if current is None else np.asarray(current, float).ravel()
+    if current.shape != (dyn.nc,):
+        raise ValueError(f"plant current needs {dyn.nc} values ({', '.join(problem.model.current_names)}), "
+                         f"got {current.size}")
     return Plant(step=step, current=current, params=params)
 
 
@@ -211,10 +209,11 @@ def track_tvlqr(problem: DockingProblem, solution: Solution, plant: Plant | None
 
 
 def run_mpc(problem: DockingProblem, solution: Solution, plant: Plant | None = None, period: float = 1.0,
-            solver: str = "ipopt", heading_limit: float = math.radians(5), min_horizon: float = 3.0):
+            solver: str = "ipopt", heading_limit: float = math.radians(5), min_horizon: float | None = None):
     """Receding-horizon MPC: every ``period`` s re-solve from the measured state (actuators fixed to their
-    current values), warm-started from the previous solution, and apply its rates (with the TVLQR of the
-    new plan between re-solves). Stops re-planning when less than ``min_horizon`` s remain.
+    current values) in the plant's current (measured, e.g. by a DVL), warm-started from the previous
+    solution, and apply its rates (with the TVLQR of the new plan between re-solves). Stops re-planning
+    when less than ``min_horizon`` s remain (default: the scenario's ``time.min`` plus one period).
 
     Returns
     -------
@@ -224,6 +223,7 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Plant | None = N
     iterations : list of int
     """
     plant = make_plant(problem) if plant is None else plant
+    min_horizon = problem.scenario.time["min"] + period if min_horizon is None else min_horizon
     warm = Solver(problem, solver, warm=True)
     plan = solution
     X = solution.X[0].copy()
@@ -247,8 +247,8 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Plant | None = N
             break
         shifted = _shift(problem, plan, steps * h)
         try:
-            plan = warm.solve(shifted, x0=X[:problem.dyn.nx], a0=X[problem.dyn.nx:], current=plan.current)
-        except Exception:  # keep flying the old plan's tail if a re-solve fails
+            plan = warm.solve(shifted, x0=X[:problem.dyn.nx], a0=X[problem.dyn.nx:], current=plant.current)
+        except InfeasibleError:  # keep flying the old plan's tail if a re-solve fails
             plan = shifted
         solve_times.append(plan.solve_time)
         iterations.append(plan.iterations)

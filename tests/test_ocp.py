@@ -151,3 +151,25 @@ def test_cli_reports_bad_scenario(tmp_path, capsys):
     bad.write_text("[funnel]\nhalf_angle_deg = 120\n")
     assert auvsym.cli.main(["dock", str(bad)]) == 2
     assert "funnel.half_angle_deg = 120 deg is outside [0.0, 80.0] deg" in capsys.readouterr().err
+
+
+def test_study_is_seeded_and_counts_captures(small):
+    from ocp.study import StudyOptions, run_study, sample_cases, wilson_interval
+
+    options = StudyOptions(range=(15.0, 20.0), depth_offset=1.0, speed=(0.8, 1.0), current_speed=0.05)
+    assert sample_cases(small, 3, seed=4, options=options) == sample_cases(small, 3, seed=4, options=options)
+    result = run_study(small, runs=2, seed=4, options=options)
+    assert len(result.cases) == 2 and all(c["converged"] for c in result.cases)
+    assert result.capture_probability == sum(c["captured"] for c in result.cases) / 2
+    assert "capture probability" in result.summary()
+    low, high = wilson_interval(95, 100)
+    assert low < 0.95 < high and high - low < 0.1
+
+
+def test_mpc_replans_for_an_unplanned_current(solutions):
+    problem, sol = solutions["shooting", "ipopt"]
+    plant = verify.make_plant(problem, current=[0.1, 0.0])  # along the axis: pushes the vehicle in faster
+    tracked = verify.track_tvlqr(problem, sol, plant)
+    mpc, solve_times, _ = verify.run_mpc(problem, sol, plant, period=2.0)
+    assert mpc.captured and solve_times
+    assert abs(mpc.speed - 0.3) < abs(tracked.speed - 0.3)

@@ -1,0 +1,212 @@
+"""Monte-Carlo capture study: how often does the vehicle end up in the dock?
+
+Each case draws, from one seeded generator, a start (range, bearing from the dock axis, heading
+offset, depth offset, speed), an ocean current (fixed speed, random horizontal direction) and a
+plant whose coefficients are perturbed (uniformly, by a fraction set by each coefficient's
+confidence in the vehicle table). The plan is solved on the nominal model with the current known;
+the trajectory is flown by TVLQR on the perturbed plant. Captured = inside the mouth, heading error
+and entry speed within tolerance (see :class:`ocp.verify.DockingOutcome`).
+
+Cases run in local worker processes (each builds the problem once) or, with a scheduler address,
+on a ``dask.distributed`` cluster (optional extra ``auvsym[dask]``).
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from auvsym.io import atomic_write_text
+
+from .problem import DockingProblem
+from .scenario import Scenario
+from .solve import InfeasibleError, Solver
+from .verify import make_plant, track_tvlqr
+
+__all__ = ["StudyOptions", "StudyResult", "sample_cases", "run_case", "run_study", "wilson_interval"]
+
+#: Perturbation half-width by confidence level (fraction of the value).
+PERTURBATION = {"high": 0.05, "medium": 0.10, "low": 0.15, "placeholder": 0.20}
+_PERTURBED_PREFIXES = ("X", "Y", "Z", "M", "N", "c_prop", "k_")
+_NOT_PERTURBED = ("M_PB",)
+FACTORS = ("range", "bearing", "heading", "depth_offset", "speed", "current_direction")
+
+
+@dataclass(frozen=True)
+class StudyOptions:
+    """Ranges of the sampled factors (D5 defaults): metres, degrees, m/s."""
+
+    range: tuple[float, float] = (20.0, 60.0)
+    bearing_deg: float = 60.0
+    heading_deg: float = 45.0
+    depth_offset: float = 5.0
+    speed: tuple[float, float] = (0.5, 2.0)
+    current_speed: float = 0.2
+    perturb: bool = True
+
+
+def sample_cases(scenario: Scenario, runs: int, seed: int = 0, options: StudyOptions = StudyOptions()):
+    """The ``runs`` cases of a study as dicts of factors (SI units, radians); same seed, same cases."""
+    rng = np.random.default_rng(seed)
+    six = scenario.dof == 6
+    cases = []
+    for i in range(runs):
+        case = {"index": i, "range": rng.uniform(*options.range),
+                "bearing": math.radians(rng.uniform(-options.bearing_deg, options.bearing_deg)) if six else 0.0,
+                "heading": math.radians(rng.uniform(-options.heading_deg, options.heading_deg)) if six else 0.0,
+                "depth_offset": rng.uniform(-options.depth_offset, options.depth_offset),
+                "speed": rng.uniform(*options.speed),
+                "current_direction": rng.uniform(0, 2 * math.pi) if six else rng.choice([0.0, math.pi]),
+                "perturbation_seed": int(rng.integers(2 ** 31))}
+        cases.append(case)
+    return cases
+
+
+def _perturbed_params(problem: DockingProblem, seed: int, enabled: bool) -> np.ndarray:
+    params = problem.params.copy()
+    if not enabled:
+        return params
+    rng = np.random.default_rng(seed)
+    for i, name in enumerate(problem.model.param_names):
+        if name.startswith(_PERTURBED_PREFIXES) and name not in _NOT_PERTURBED and name in problem.vehicle.entries:
+            size = PERTURBATION[problem.vehicle.entries[name].confidence]
+            params[i] *= 1.0 + rng.uniform(-size, size)
+    return params
+
+
+_CACHE: dict = {}
+
+
+def _problem(scenario: Scenario) -> tuple[DockingProblem, Solver]:
+    key = repr(scenario) + repr(sorted(vars(scenario).items(), key=lambda kv: kv[0]))
+    if key not in _CACHE:
+        problem = DockingProblem(scenario)
+        _CACHE.clear()
+        _CACHE[key] = (problem, Solver(problem))
+    return _CACHE[key]
+
+
+def run_case(scenario: Scenario, case: dict, options: StudyOptions = StudyOptions()) -> dict:
+    """Plan and fly one case; returns the case's factors with the outcome (``converged``, ``captured``,
+    ``radial`` [m], ``heading_error`` [rad], ``entry_speed`` [m/s], ``solve_time`` [s], ``iterations``)."""
+    problem, solver = _problem(scenario)
+    dyn, dock = problem.dyn, scenario.dock
+    x0 = problem.initial_state()
+    along, lateral = -case["range"] * math.cos(case["bearing"]), case["range"] * math.sin(case["bearing"])
+    c, s = math.cos(dock["heading"]), math.sin(dock["heading"])
+    values = {"x": dock["x"] + c * along - s * lateral, "y": dock["y"] + s * along + c * lateral,
+              "z": float(np.clip(dock["depth"] + case["depth_offset"], scenario.limits["depth_min"],
+                                 scenario.limits["seabed_depth"])),
+              "psi": dock["heading"] + case["heading"], "u": case["speed"]}
+    for name, value in values.items():
+        if name in dyn.state_names:
+            x0[dyn.state_names.index(name)] = value
+    direction = dock["heading"] + case["current_direction"]
+    ned = {"current_x": options.current_speed * math.cos(direction),
+           "current_y": options.current_speed * math.sin(direction), "current_z": 0.0}
+    current = np.array([ned[n] for n in problem.model.current_names])
+    result = dict(case)
+    try:
+        solution = solver.solve(x0=x0, current=current)
+    except InfeasibleError as exc:
+        result.update(converged=False, captured=False, radial=math.nan, heading_error=math.nan,
+                      entry_speed=math.nan, solve_time=exc.solution.solve_time, iterations=exc.solution.iterations)
+        return result
+    plant = make_plant(problem, _perturbed_params(problem, case["perturbation_seed"], options.perturb), current)
+    outcome = track_tvlqr(problem, solution, plant)
+    result.update(converged=True, captured=outcome.captured, radial=outcome.radial if outcome.reached else math.nan,
+                  heading_error=outcome.heading, entry_speed=outcome.speed, solve_time=solution.solve_time,
+                  iterations=solution.iterations)
+    return result
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion (95 % for z = 1.96)."""
+    if n == 0:
+        return (0.0, 1.0)
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+@dataclass(frozen=True)
+class StudyResult:
+    """Per-case results of a study and their summary."""
+
+    scenario: str
+    cases: list
+
+    @property
+    def capture_probability(self) -> float:
+        return sum(c["captured"] for c in self.cases) / len(self.cases)
+
+    def miss_factors(self) -> list[tuple[str, float]]:
+        """Factors ranked by how differently they are distributed in missed and captured cases
+        (difference of means over the pooled standard deviation; |bearing|, |heading| by magnitude)."""
+        missed = [c for c in self.cases if not c["captured"]]
+        hit = [c for c in self.cases if c["captured"]]
+        if not missed or not hit:
+            return []
+        ranking = []
+        for name in FACTORS:
+            def value(c):
+                return abs(c[name]) if name in ("bearing", "heading") else c[name]
+            a, b = np.array([value(c) for c in missed]), np.array([value(c) for c in hit])
+            spread = np.std(np.r_[a, b]) or 1.0
+            ranking.append((name, float((a.mean() - b.mean()) / spread)))
+        return sorted(ranking, key=lambda item: -abs(item[1]))
+
+    def summary(self) -> str:
+        n = len(self.cases)
+        captured = sum(c["captured"] for c in self.cases)
+        converged = sum(c["converged"] for c in self.cases)
+        low, high = wilson_interval(captured, n)
+        times = np.array([c["solve_time"] for c in self.cases])
+        lines = [f"{self.scenario}: {n} runs, solver converged in {converged}/{n}",
+                 f"capture probability {captured / n:.3f} (95 % CI {low:.3f} - {high:.3f})",
+                 f"solve time median {np.median(times):.3f} s, 95th percentile {np.percentile(times, 95):.3f} s"]
+        factors = self.miss_factors()
+        if factors:
+            lines.append("misses vs captures (standardised mean difference): "
+                         + ", ".join(f"{name} {d:+.2f}" for name, d in factors))
+        return "\n".join(lines)
+
+    def write_csv(self, path) -> None:
+        keys = list(self.cases[0])
+        buffer = io.StringIO()
+        buffer.write(",".join(keys) + "\n")
+        for c in self.cases:
+            buffer.write(",".join(f"{c[k]:.6g}" if isinstance(c[k], float) else str(c[k]) for k in keys) + "\n")
+        atomic_write_text(path, buffer.getvalue())
+
+
+def run_study(scenario: Scenario, runs: int = 200, seed: int = 0, workers: int = 1, dask_address: str | None = None,
+              options: StudyOptions = StudyOptions(), progress: bool = False) -> StudyResult:
+    """Run a seeded Monte-Carlo study locally (``workers`` processes) or on a Dask cluster."""
+    if runs < 1:
+        raise ValueError(f"runs must be at least 1, not {runs}")
+    cases = sample_cases(scenario, runs, seed, options)
+    if dask_address is not None:
+        try:
+            from dask.distributed import Client
+        except ImportError:
+            raise ValueError("--dask needs the optional extra: pip install 'auvsym[dask]'") from None
+        with Client(dask_address) as client:
+            futures = client.map(run_case, [scenario] * runs, cases, [options] * runs, pure=False)
+            results = client.gather(futures)
+    elif workers > 1:
+        with ProcessPoolExecutor(workers) as pool:
+            results = list(pool.map(run_case, [scenario] * runs, cases, [options] * runs))
+    else:
+        iterator = cases
+        if progress:
+            from tqdm import tqdm
+
+            iterator = tqdm(cases, desc="docking runs", unit="run")
+        results = [run_case(scenario, case, options) for case in iterator]
+    return StudyResult(scenario=scenario.name, cases=sorted(results, key=lambda c: c["index"]))
