@@ -1,0 +1,87 @@
+"""Docking OCP benchmarks (issue 6, D1-D4): cold and warm solve times, iterations, closed-loop errors.
+
+Each problem is solved by the tuned path (autopilot guess, IPOPT/FATROP options of ocp.solve) and by a
+baseline measured in the same run (IPOPT with default options from a straight-line guess); times are
+printed with their ratio. Run: ``PYTHONPATH=. python benchmarks/bench_ocp.py [D1 D2 ...]``.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+import numpy as np
+
+import ocp
+from ocp.guess import straight_line_guess
+from ocp.verify import make_plant, run_mpc, track_tvlqr
+
+BASELINE_OPTIONS = {"ipopt.mu_init": 0.1, "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6, "ipopt.max_iter": 500}
+
+
+def problems():
+    base = ocp.load_scenario("default")
+    yield "D1 planar straight-in", base.with_changes(initial={"vertical": 0.0}, discretisation={"intervals": 100})
+    yield "D2 descend-and-dock", base.with_changes(limits={"pitch_max": math.radians(30)},
+                                                    discretisation={"intervals": 100})
+    yield "D2 (N = 50, bundled default)", base
+    yield "D4 hover approach, CTTs", base.with_changes(
+        initial={"along": -20.0, "lateral": -2.0, "vertical": 0.0, "heading": 0.0, "speed": 1.0},
+        terminal={"speed_max": 0.1})
+    yield "D4 hover approach, fins only", base.with_changes(
+        initial={"along": -20.0, "lateral": -2.0, "vertical": 0.0, "heading": 0.0, "speed": 1.0},
+        terminal={"speed_max": 0.1}, limits={"ctt_max": 0.0})
+
+
+def run(name, scenario, solver="ipopt"):
+    start = time.perf_counter()
+    problem = ocp.DockingProblem(scenario)
+    tuned = ocp.Solver(problem, solver)
+    build = time.perf_counter() - start
+    try:
+        sol = tuned.solve()
+    except ocp.InfeasibleError as exc:
+        print(f"{name:32s} {solver}: INFEASIBLE ({exc.binding}), {exc.solution.iterations} it, "
+              f"{exc.solution.solve_time:.2f} s")
+        return
+    warm = ocp.Solver(problem, solver, warm=True).solve(sol)
+    outcome = track_tvlqr(problem, sol)
+    X = sol.X
+    ctt = [j for j, n in enumerate(problem.dyn.actuator_names) if "ctt" in n]
+    duty = float(np.mean(np.abs(X[:, problem.dyn.nx + np.array(ctt)]) > 0.05)) if ctt else 0.0
+    print(f"{name:32s} {solver}: build {build:5.2f} s, cold {sol.solve_time:6.2f} s / {sol.iterations:3d} it, "
+          f"warm {warm.solve_time:5.2f} s / {warm.iterations:2d} it; T {sol.T:5.1f} s, energy {sol.energy:6.0f} J, "
+          f"CTT duty {duty:.2f}, viol {sol.max_violation:.1e}")
+    print(f"{'':32s} TVLQR: {outcome.summary()}")
+    if solver == "ipopt":
+        base = ocp.Solver(problem, "ipopt", options=BASELINE_OPTIONS)
+        b = base.solve(straight_line_guess(problem), check=False)
+        print(f"{'':32s} baseline (IPOPT defaults, straight line): {b.status}, {b.solve_time:6.2f} s / "
+              f"{b.iterations} it -> tuned is {b.solve_time / sol.solve_time:.1f}x faster, "
+              f"{b.iterations / max(sol.iterations, 1):.1f}x fewer iterations")
+    return problem, sol
+
+
+def main(selected):
+    for name, scenario in problems():
+        if selected and not any(name.startswith(s) for s in selected):
+            continue
+        result = run(name, scenario)
+        run(name, scenario, "fatrop")
+        if result and name.startswith("D2 (N = 50"):
+            problem, sol = result
+            for speed in (0.1, 0.2):
+                for angle in (90, 45):
+                    c = speed * np.array([math.cos(math.radians(angle)), math.sin(math.radians(angle)), 0.0])
+                    plant = make_plant(problem, current=c)
+                    lqr = track_tvlqr(problem, sol, plant)
+                    mpc, times, its = run_mpc(problem, sol, plant, period=1.0)
+                    print(f"D3 current {speed} m/s at {angle} deg: TVLQR without replanning "
+                          f"{lqr.radial * 100:6.1f} cm, {math.degrees(lqr.heading):+5.2f} deg; MPC {mpc.radial * 100:5.1f} "
+                          f"cm, {math.degrees(mpc.heading):+5.2f} deg ({'captured' if mpc.captured else 'missed'}), "
+                          f"{len(times)} re-solves, median {np.median(times):.3f} s / {int(np.median(its))} it")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
