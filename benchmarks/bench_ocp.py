@@ -78,7 +78,8 @@ def main(selected):
                     lqr = track_tvlqr(problem, sol, plant)
                     mpc, times, its = run_mpc(problem, sol, plant, period=1.0)
                     print(f"D3 current {speed} m/s at {angle} deg: TVLQR without replanning "
-                          f"{lqr.radial * 100:6.1f} cm, {math.degrees(lqr.heading):+5.2f} deg; MPC {mpc.radial * 100:5.1f} "
+                          f"{lqr.radial * 100:6.1f} cm, {math.degrees(lqr.heading):+5.2f} deg; "
+                          f"MPC {mpc.radial * 100:5.1f} "
                           f"cm, {math.degrees(mpc.heading):+5.2f} deg ({'captured' if mpc.captured else 'missed'}), "
                           f"{len(times)} re-solves, median {np.median(times):.3f} s / {int(np.median(its))} it")
 

@@ -22,7 +22,8 @@ def trajectory_table(problem, solution) -> tuple[list[str], np.ndarray]:
     names, cols = ["t [s]"], [solution.t]
     for j, n in enumerate(dyn.state_names):
         angle = n in ("q", "r", "theta", "psi")
-        unit = {"u": "m/s", "v": "m/s", "w": "m/s", "q": "deg/s", "r": "deg/s", "theta": "deg", "psi": "deg"}.get(n, "m")
+        unit = {"u": "m/s", "v": "m/s", "w": "m/s", "q": "deg/s", "r": "deg/s", "theta": "deg",
+                "psi": "deg"}.get(n, "m")
         names.append(f"{n} [{unit}]")
         cols.append(np.degrees(X[:, j]) if angle else X[:, j])
     for j, n in enumerate(dyn.actuator_names):
@@ -94,7 +95,8 @@ def write_plots(folder, problem, solution, closed_loop=None) -> list[Path]:
     dist = -along
     cone = fun["mouth_radius"] + np.clip(dist, 0, fun["length"]) * math.tan(fun["half_angle"])
     inside = dist <= fun["length"]
-    for ax, value, label in ((axes[0], vertical, "vertical offset (down) [m]"), (axes[1], lateral, "lateral offset [m]")):
+    for ax, value, label in ((axes[0], vertical, "vertical offset (down) [m]"),
+                             (axes[1], lateral, "lateral offset [m]")):
         ax.plot(dist, value, "b-", label="plan")
         if closed_loop is not None:
             cl = problem.dock_frame(closed_loop.X)

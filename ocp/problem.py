@@ -94,6 +94,9 @@ class DockingProblem:
         Overrides ``scenario.discretisation.transcription``.
     intervals : int, optional
         Overrides ``scenario.discretisation.intervals``.
+    symbolic : {"MX", "SX"}
+        "MX" (default) calls the one-interval SX functions N times, so CasADi differentiates one interval
+        and the build takes about a second; "SX" expands the whole horizon (slower to build, ~10 s at N = 50).
     """
 
     def __init__(self, scenario: Scenario, vehicle=None, transcription: str | None = None,
@@ -113,14 +116,16 @@ class DockingProblem:
         scale, low, high, rate = {}, {}, {}, {}
         for name in self.model.actuator_names:
             if name == "n_prop":
-                scale[name], low[name], high[name] = prop_scale, lim["n_prop_min"] / prop_scale, lim["n_prop_max"] / prop_scale
-                rate[name] = lim["n_prop_rate"] / prop_scale
+                limit, lo, hi, rate_limit = prop_scale, lim["n_prop_min"], lim["n_prop_max"], lim["n_prop_rate"]
             elif name.startswith("delta"):
-                scale[name], low[name], high[name], rate[name] = lim["fin_max"], -1.0, 1.0, lim["fin_rate"] / lim["fin_max"]
+                limit, rate_limit = lim["fin_max"], lim["fin_rate"]
+                lo, hi = -limit, limit
             else:
-                scale[name], low[name], high[name], rate[name] = lim["ctt_max"], -1.0, 1.0, lim["ctt_rate"] / lim["ctt_max"]
-            if scale[name] == 0.0:  # an actuator limited to 0 is switched off
-                scale[name], low[name], high[name] = 1.0, 0.0, 0.0
+                limit, rate_limit = lim["ctt_max"], lim["ctt_rate"]
+                lo, hi = -limit, limit
+            # an actuator limited to 0 is switched off: unit scale, zero bounds
+            scale[name] = limit if limit > 0 else 1.0
+            low[name], high[name], rate[name] = lo / scale[name], hi / scale[name], rate_limit / scale[name]
         self.dyn = extended_dynamics(self.model, scale)
         names = self.dyn.actuator_names
         self.a_low = np.array([low[n] for n in names])
@@ -173,7 +178,7 @@ class DockingProblem:
 
     def current(self) -> np.ndarray:
         """The scenario's current in the model's current inputs, shape (nc,)."""
-        ned = dict(zip(("current_x", "current_y", "current_z"), self.scenario.current_ned))
+        ned = dict(zip(("current_x", "current_y", "current_z"), self.scenario.current_ned, strict=True))
         return np.array([ned[n] for n in self.model.current_names])
 
     def ground_speed_along(self, X, c):
@@ -228,9 +233,10 @@ class DockingProblem:
             lbg.extend(np.broadcast_to(low, n).tolist())
             ubg.extend(np.broadcast_to(high, n).tolist())
             names.extend([name] * n if n == 1 else [f"{name}[{i}]" for i in range(n)])
-            equality.extend([bool(lo == hi) for lo, hi in zip(np.broadcast_to(low, n), np.broadcast_to(high, n))])
+            equality.extend([bool(lo == hi)
+                             for lo, hi in zip(np.broadcast_to(low, n), np.broadcast_to(high, n), strict=True)])
 
-        fun, lim, term = sc.funnel, sc.limits, sc.terminal
+        fun, term = sc.funnel, sc.terminal
         tan_alpha = math.tan(fun["half_angle"])
         energy, smooth = 0, 0
         for k in range(lay.N + 1):

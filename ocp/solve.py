@@ -28,7 +28,7 @@ _SOLVED = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Success", "success"
 class InfeasibleError(AuvsymError, ValueError):
     """The solver found no feasible trajectory; ``binding`` names the most violated constraint."""
 
-    def __init__(self, message: str, binding: str, violation: float, solution: "Solution"):
+    def __init__(self, message: str, binding: str, violation: float, solution: Solution):
         super().__init__(message)
         self.binding = binding
         self.violation = violation

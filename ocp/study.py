@@ -82,7 +82,7 @@ _CACHE: dict = {}
 
 
 def _problem(scenario: Scenario) -> tuple[DockingProblem, Solver]:
-    key = repr(scenario) + repr(sorted(vars(scenario).items(), key=lambda kv: kv[0]))
+    key = repr(sorted(vars(scenario).items()))  # one problem per worker and scenario (dicts are unhashable)
     if key not in _CACHE:
         problem = DockingProblem(scenario)
         _CACHE.clear()
@@ -154,9 +154,8 @@ class StudyResult:
             return []
         ranking = []
         for name in FACTORS:
-            def value(c):
-                return abs(c[name]) if name in ("bearing", "heading") else c[name]
-            a, b = np.array([value(c) for c in missed]), np.array([value(c) for c in hit])
+            magnitude = name in ("bearing", "heading")
+            a, b = (np.array([abs(c[name]) if magnitude else c[name] for c in group]) for group in (missed, hit))
             spread = np.std(np.r_[a, b]) or 1.0
             ranking.append((name, float((a.mean() - b.mean()) / spread)))
         return sorted(ranking, key=lambda item: -abs(item[1]))
