@@ -239,20 +239,24 @@ class DockingProblem:
         fun, term = sc.funnel, sc.terminal
         tan_alpha = math.tan(fun["half_angle"])
         energy, smooth = 0, 0
+        # one mapped call of the one-interval function over the horizon: CasADi differentiates (and may
+        # compile) a single interval instead of N copies
+        steps = ca.horzcat(*[T / lay.N for T in Ts[:-1]])
+        if self.collocation is None:
+            ends = self.interval.map(lay.N)(ca.horzcat(*Xs[:-1]), ca.horzcat(*adots), steps, c)
+        else:
+            ends, residuals = self.collocation.map(lay.N)(ca.horzcat(*Xs[:-1]), ca.horzcat(*adots),
+                                                          ca.horzcat(*Xcs), steps, c)
         for k in range(lay.N + 1):
             X, T = Xs[k], Ts[k]
             if k == 0:
                 add(X[:dyn.nx] - x0, 0.0, 0.0, "initial state")
             if k < lay.N:
                 h = T / lay.N
-                if self.collocation is None:
-                    X_next = self.interval(X, adots[k], h, c)
-                else:
-                    X_next, residual = self.collocation(X, adots[k], Xcs[k], h, c)
-                add(Xs[k + 1] - X_next, 0.0, 0.0, f"dynamics of interval {k}")
+                add(Xs[k + 1] - ends[:, k], 0.0, 0.0, f"dynamics of interval {k}")
                 add(Ts[k + 1] - T, 0.0, 0.0, f"final-time copy {k}")
                 if self.collocation is not None:
-                    add(residual, 0.0, 0.0, f"collocation of interval {k}")
+                    add(residuals[:, k], 0.0, 0.0, f"collocation of interval {k}")
                 prop, ctt = self.power(X)
                 energy = energy + h * (prop + ctt)
                 smooth = smooth + h * ca.sumsqr(adots[k] / self.rate_limit)
