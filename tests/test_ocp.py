@@ -173,3 +173,12 @@ def test_mpc_replans_for_an_unplanned_current(solutions):
     mpc, solve_times, _ = verify.run_mpc(problem, sol, plant, period=2.0)
     assert mpc.captured and solve_times
     assert abs(mpc.speed - 0.3) < abs(tracked.speed - 0.3)
+
+
+def test_cli_dock_study_writes_results(tmp_path, capsys):
+    out = tmp_path / "study.csv"
+    code = auvsym.cli.main(["dock-study", "vertical_plane", "--runs", "1", "--seed", "3", "--out", str(out)])
+    assert code == 0
+    assert "capture probability" in capsys.readouterr().out
+    rows = out.read_text().splitlines()
+    assert len(rows) == 2 and rows[0].startswith("index,range,bearing")
