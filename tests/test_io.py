@@ -35,3 +35,19 @@ def test_writing_over_a_directory_fails_cleanly(tmp_path):
     with pytest.raises(OSError):
         atomic_write_text(tmp_path / "folder", "x")
     assert os.listdir(tmp_path) == ["folder"]
+
+
+def test_atomic_write_gives_ordinary_permissions(tmp_path):
+    import os
+
+    from auvsym.io import atomic_write_text
+
+    umask = os.umask(0o022)
+    try:
+        path = atomic_write_text(tmp_path / "new.csv", "a,b\n")
+        assert path.stat().st_mode & 0o777 == 0o644
+        path.chmod(0o600)
+        atomic_write_text(path, "c,d\n")
+        assert path.stat().st_mode & 0o777 == 0o600  # an existing file keeps its permissions
+    finally:
+        os.umask(umask)

@@ -110,7 +110,7 @@ def test_cli_trim(capsys):
 
 
 def test_cli_trim_infeasible(capsys):
-    assert main(["trim", "remus100_cavr", "--speed", "0.1", "--actuators", "fins"]) == 3
+    assert main(["trim", "remus100_cavr", "--speed", "0.1", "--actuators", "fins"]) == 1
     assert "delta_s at -13.6 deg (stern_max)" in capsys.readouterr().out
 
 

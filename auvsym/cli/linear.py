@@ -81,8 +81,9 @@ def _run_trim(args) -> int:
     try:
         op = trim(model, args.speed, args.depth, turn_rate=np.deg2rad(args.turn_rate), actuators=args.actuators)
     except TrimInfeasibleError as exc:
+        # A computed answer ("no trim exists"), not a failure: exit 1, distinct from bad input (2) and bugs (3).
         print(f"auvsym trim: infeasible: {exc}")
-        return 3
+        return 1
     summary = {k: float(v) for k, v in op.summary().items()}
     if args.json:
         print(json.dumps(summary, indent=2))
