@@ -158,36 +158,96 @@ for ax in axes:
 # fin can produce is tiny, and the direct lift wins: **a positive stern plane makes the vehicle rise in
 # steady state at every speed of the sweep**. With `pitch_righting="uncorrected"` (M_PB not applied;
 # only the hydrostatic righting moment) the stern plane dives the vehicle above a low reversal speed.
-# Below is the signed steady depth rate per full-scale stern plane (positive: down) for both models.
+#
+# The steady depth rate per full-scale stern plane (positive: down) comes from the DC gain of the
+# linear model. `DepthAuthority.fins_rate` holds the surge speed (as a speed loop would); with the
+# propeller RPM fixed instead, u is free to change with the fin's drag and the pitch, which moves the
+# reversal speed up. Both are shown, and the fixed-RPM one is checked on the nonlinear model (a 0.5 deg
+# stern-plane step held for 600 s from each trim, depth rate over the last 100 s, scaled to 13.6 deg).
 
 # %%
+import casadi as ca
+import control
+
+from auvsym.codegen import casadi_functions
+
+DROPPED = ("z", "x", "y", "psi", "v", "r")  # z feeds nothing back; the horizontal plane is not excited
+
+
+def steady_depth_rate(sys, hold_speed):
+    """DC gain delta_s [rad] -> z_dot [m/s] of a linear model, surge speed held or free (propeller fixed)."""
+    labels = list(sys.state_labels)
+    rest = [i for i, n in enumerate(labels) if n not in DROPPED + (("u",) if hold_speed else ())]
+    plant = control.ss(sys.A[np.ix_(rest, rest)], sys.B[rest, sys.input_labels.index("delta_s")][:, None],
+                       sys.A[labels.index("z"), rest][None, :], 0)
+    return float(control.dcgain(plant))
+
+
 uncorrected = auvsym.build_model(vehicle, dof=6, pitch_righting="uncorrected")
 uncorrected_trims = trim_sweep(uncorrected, speeds, actuators="both")
-uncorrected_authorities = authority_sweep(uncorrected, uncorrected_trims)
-rate_mpb = np.array([a.fins_rate for a in authorities])
-rate_unc = np.array([a.fins_rate for a in uncorrected_authorities])
-print(f"M_PB = 50 N m: steady depth rate per +13.6 deg stern plane from {rate_mpb.max():+.3f} to "
-      f"{rate_mpb.min():+.3f} m/s (negative: rises) over {speeds[0]:g}-{speeds[-1]:g} m/s")
-sign_change = np.nonzero((rate_unc[:-1] <= 0) & (rate_unc[1:] > 0))[0]
-reversal = None
-if sign_change.size:
-    k = sign_change[-1]
-    reversal = float(speeds[k] - rate_unc[k] * (speeds[k + 1] - speeds[k]) / (rate_unc[k + 1] - rate_unc[k]))
-print("M_PB not applied: the stern plane dives the vehicle above "
-      + (f"{reversal:.2f} m/s" if reversal is not None else "no speed of the grid")
-      + f"; {rate_unc[-1]:+.2f} m/s per full stern plane at {speeds[-1]:g} m/s")
-for u in (0.3, 0.5, 1.0, 1.5):
-    k = int(np.argmin(np.abs(speeds - u)))
-    print(f"  {speeds[k]:.2f} m/s: M_PB {rate_mpb[k]:+.4f} m/s, uncorrected {rate_unc[k]:+.4f} m/s")
-assert np.all(rate_mpb < 0)  # the finding the text states
-fig, ax = plt.subplots(figsize=(6.5, 3.8), layout="constrained")
-ax.plot(speeds, rate_mpb, label="remus100_cavr, M_PB = 50 N m (seed)")
-ax.plot(speeds, rate_unc, label='pitch_righting="uncorrected"')
+uncorrected_systems = linearize_sweep(uncorrected, uncorrected_trims)
+uncorrected_authorities = authority_sweep(uncorrected, uncorrected_trims, uncorrected_systems)
+stern_max = vehicle["stern_max"]
+rates = {(label, hold): stern_max * np.array([steady_depth_rate(sys, hold) for sys in syss])
+         for label, syss in (("M_PB", systems), ("uncorrected", uncorrected_systems)) for hold in (True, False)}
+# The library's figure is the held-speed one.
+assert np.allclose(rates["M_PB", True], [a.fins_rate for a in authorities])
+
+
+def reversal_speed(rate):
+    """Highest grid speed where the rate turns from <= 0 to > 0 (linear interpolation), or None."""
+    up = np.nonzero((rate[:-1] <= 0) & (rate[1:] > 0))[0]
+    if not up.size:
+        return None
+    k = up[-1]
+    return float(speeds[k] - rate[k] * (speeds[k + 1] - speeds[k]) / (rate[k + 1] - rate[k]))
+
+
+for (label, hold), rate in rates.items():
+    reversal = reversal_speed(rate)
+    print(f"{label:11s} speed {'held' if hold else 'free'}: rate per +13.6 deg from {rate.min():+.3f} to "
+          f"{rate.max():+.3f} m/s; dives above " + (f"{reversal:.2f} m/s" if reversal is not None else "no grid speed"))
+assert np.all(rates["M_PB", True] < 0) and np.all(rates["M_PB", False] < 0)  # the finding the text states
+
+check_speeds = [0.2, 0.3, 0.5, 0.8, 1.2]  # away from the reversal, where the sign is marginal
+step, dt, hold_time = np.deg2rad(0.5), 0.05, 600.0
+nonlinear = {}
+for label, mdl, trims in (("M_PB", model, both_trims), ("uncorrected", uncorrected, uncorrected_trims)):
+    # Fixed-step RK4 in one CasADi call (mapaccum). It keeps v = r = 0 exactly, so the unstable
+    # sway-yaw mode is not seeded by integrator round-off (an adaptive integrator turns the vehicle).
+    ode = casadi_functions(mdl)["ode"]
+    x, u = ca.SX.sym("x", len(mdl.state_names)), ca.SX.sym("u", len(mdl.input_names))
+    p = mdl.param_values()
+    k1 = ode(x, u, p)
+    k2 = ode(x + dt / 2 * k1, u, p)
+    k3 = ode(x + dt / 2 * k2, u, p)
+    k4 = ode(x + dt * k3, u, p)
+    rk4 = ca.Function("rk4", [x, u], [x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+    roll = rk4.mapaccum("hold", int(hold_time / dt))
+    iz, last = mdl.state_index("z"), int(100.0 / dt)
+    nonlinear[label] = []
+    for speed in check_speeds:
+        op = trims[int(np.argmin(np.abs(speeds - speed)))]
+        inputs = np.array(op.u, dtype=float)
+        inputs[mdl.input_index("delta_s")] += step
+        z = np.asarray(roll(op.x, np.tile(inputs, (int(hold_time / dt), 1)).T))[iz]
+        nonlinear[label].append((z[-1] - z[-1 - last]) / 100.0 / step * stern_max)  # per full-scale stern plane
+    linear = np.interp(check_speeds, speeds, rates[label, False])
+    for speed, lin, non in zip(check_speeds, linear, nonlinear[label], strict=True):
+        print(f"  {label:11s} {speed:.1f} m/s, propeller fixed: linear {lin:+.4f}, nonlinear {non:+.4f} m/s")
+    assert np.all(np.sign(linear) == np.sign(nonlinear[label]))  # the linear model gets the direction right
+
+fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
+for (label, hold), rate in rates.items():
+    ax.plot(speeds, rate, "-" if hold else "--",
+            label=f"{'M_PB = 50 N m (seed)' if label == 'M_PB' else 'M_PB not applied'}, speed {'held' if hold else 'free'}")
+for label, marker in (("M_PB", "o"), ("uncorrected", "s")):
+    ax.plot(check_speeds, nonlinear[label], marker, mfc="none", color="k", label=f"nonlinear, {label}, propeller fixed")
 ax.axhline(0, color="grey", lw=0.8)
 ax.set(xlabel="speed u [m/s]", ylabel="steady depth rate [m/s] (+: down)",
-       title="steady depth rate per +13.6 deg stern plane")
+       title="steady depth rate per +13.6 deg stern plane", ylim=(-0.3, 1.0))
 ax.grid(alpha=0.3)
-ax.legend(fontsize=8)
+ax.legend(fontsize=7)
 crossover_unc = crossover_speed(uncorrected_authorities)
 print("without M_PB the stern plane overtakes the VCTT pair (amplitude) at "
       + (f"{crossover_unc:.2f} m/s" if crossover_unc is not None else "no speed below 2 m/s"))
@@ -208,8 +268,6 @@ print("without M_PB the stern plane overtakes the VCTT pair (amplitude) at "
 # enters the equations linearly, so its column is exact at any RPM.
 
 # %%
-import control
-
 from auvsym.linear import jacobian_function, linear_states
 
 HORIZONTAL_STATES = ("v", "r", "y", "psi")
