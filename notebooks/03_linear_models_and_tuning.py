@@ -239,8 +239,8 @@ for label, mdl, trims in (("M_PB", model, both_trims), ("uncorrected", uncorrect
 
 fig, ax = plt.subplots(figsize=(7, 4), layout="constrained")
 for (label, hold), rate in rates.items():
-    ax.plot(speeds, rate, "-" if hold else "--",
-            label=f"{'M_PB = 50 N m (seed)' if label == 'M_PB' else 'M_PB not applied'}, speed {'held' if hold else 'free'}")
+    name = "M_PB = 50 N m (seed)" if label == "M_PB" else "M_PB not applied"
+    ax.plot(speeds, rate, "-" if hold else "--", label=f"{name}, speed {'held' if hold else 'free'}")
 for label, marker in (("M_PB", "o"), ("uncorrected", "s")):
     ax.plot(check_speeds, nonlinear[label], marker, mfc="none", color="k", label=f"nonlinear, {label}, propeller fixed")
 ax.axhline(0, color="grey", lw=0.8)

@@ -127,7 +127,8 @@ U_roll = np.tile(U[0], (steps, 1))
 X_c = compiled.rollout(x0, U_roll, dt=DT)
 X_np = baseline.rollout(x0, U_roll[:baseline_steps], DT)
 roll_error = np.abs(X_c[: baseline_steps + 1] - X_np).max()
-print(f"{steps} steps ({HORIZON:g} s); largest state difference over the first {baseline_steps} steps: {roll_error:.1e}")
+print(f"{steps} steps ({HORIZON:g} s); largest state difference over the first {baseline_steps} steps: "
+      f"{roll_error:.1e}")
 assert roll_error < 1e-9
 times[f"{HORIZON:g} s rollout, C"] = best_time(lambda: compiled.rollout(x0, U_roll, dt=DT))
 times[f"{HORIZON:g} s rollout, numpy"] = (best_time(lambda: baseline.rollout(x0, U_roll[:baseline_steps], DT), 1)
