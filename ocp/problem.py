@@ -48,6 +48,11 @@ _FUNNEL_GROWTH = 10.0
 _VELOCITY_BOUNDS = {"u": (-1.0, 3.0), "v": (-2.0, 2.0), "w": (-2.0, 2.0), "q": (-1.0, 1.0), "r": (-1.0, 1.0)}
 
 
+def _softplus(x):
+    """log(1 + exp(x)) without overflow far from the dock (an overflow would give IPOPT NaNs)."""
+    return ca.fmax(x, 0) + ca.log1p(ca.exp(-ca.fabs(x)))
+
+
 @dataclass(frozen=True)
 class StageLayout:
     """Where each quantity sits in the decision vector (see the module docstring)."""
@@ -264,7 +269,7 @@ class DockingProblem:
             if 0 < k < lay.N:
                 add(along, -ca.inf, 0.0, f"dock plane not passed early (node {k})")
                 d = -along
-                radius = fun["mouth_radius"] + tan_alpha * d + _FUNNEL_GROWTH * ca.log1p(ca.exp(d - fun["length"]))
+                radius = fun["mouth_radius"] + tan_alpha * d + _FUNNEL_GROWTH * _softplus(d - fun["length"])
                 add(lateral ** 2 + vertical ** 2 - radius ** 2, -ca.inf, 0.0, f"funnel (node {k})")
             if k == lay.N:
                 add(along, 0.0, 0.0, "terminal: dock plane reached")

@@ -16,13 +16,13 @@ from .problem import DockingProblem
 
 __all__ = ["Solution", "Solver", "InfeasibleError", "solve"]
 
-_IPOPT_OPTIONS = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": 500,
-                  "ipopt.tol": 1e-6, "ipopt.acceptable_tol": 1e-4, "ipopt.mu_init": 1e-2}
-_FATROP_OPTIONS = {"print_time": False, "fatrop.print_level": 0, "fatrop.max_iter": 500, "fatrop.tol": 1e-6,
-                   "fatrop.mu_init": 1e-2, "structure_detection": "auto", "debug": False}
+_IPOPT_OPTIONS = {"ipopt.print_level": 0, "print_time": False, "show_eval_warnings": False, "ipopt.sb": "yes",
+                  "ipopt.max_iter": 500, "ipopt.tol": 1e-6, "ipopt.acceptable_tol": 1e-4, "ipopt.mu_init": 1e-2}
+_FATROP_OPTIONS = {"print_time": False, "show_eval_warnings": False, "fatrop.print_level": 0,
+                   "fatrop.max_iter": 500, "fatrop.tol": 1e-6, "fatrop.mu_init": 1e-2, "structure_detection": "auto",
+                   "debug": False}
 _WARM = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5, "ipopt.warm_start_bound_push": 1e-6,
          "ipopt.warm_start_mult_bound_push": 1e-6, "ipopt.warm_start_slack_bound_push": 1e-6}
-_SOLVED = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Success", "success")
 
 
 class InfeasibleError(AuvsymError, ValueError):
