@@ -135,7 +135,9 @@ class Solver:
         violation = np.maximum(args["lbg"] - g, g - args["ubg"])
         X, T, adot, _ = problem.layout.split(w)
         T_, energy, smooth = problem.metrics(w, current_value)
-        status = str(stats.get("return_status", stats.get("success")))
+        status = str(stats.get("return_status", ""))
+        if self.name == "fatrop":  # FATROP reports a numeric code; 0 is success
+            status = "Solve_Succeeded" if stats.get("success") else f"FATROP return code {status}"
         solution = Solution(
             w=w, X=X, adot=adot, T=T, t=np.linspace(0, T, problem.N + 1), success=bool(stats.get("success")),
             status=status, iterations=int(stats.get("iter_count", -1)), solve_time=elapsed,
