@@ -16,13 +16,13 @@ from .problem import DockingProblem
 
 __all__ = ["Solution", "Solver", "InfeasibleError", "solve"]
 
-_IPOPT_OPTIONS = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.max_iter": 500,
-                  "ipopt.tol": 1e-6, "ipopt.acceptable_tol": 1e-4, "ipopt.mu_init": 1e-2}
-_FATROP_OPTIONS = {"print_time": False, "fatrop.print_level": 0, "fatrop.max_iter": 500, "fatrop.tol": 1e-6,
-                   "fatrop.mu_init": 1e-2, "structure_detection": "auto", "debug": False}
+_IPOPT_OPTIONS = {"ipopt.print_level": 0, "print_time": False, "show_eval_warnings": False, "ipopt.sb": "yes",
+                  "ipopt.max_iter": 500, "ipopt.tol": 1e-6, "ipopt.acceptable_tol": 1e-4, "ipopt.mu_init": 1e-2}
+_FATROP_OPTIONS = {"print_time": False, "show_eval_warnings": False, "fatrop.print_level": 0,
+                   "fatrop.max_iter": 500, "fatrop.tol": 1e-6, "fatrop.mu_init": 1e-2, "structure_detection": "auto",
+                   "debug": False}
 _WARM = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5, "ipopt.warm_start_bound_push": 1e-6,
          "ipopt.warm_start_mult_bound_push": 1e-6, "ipopt.warm_start_slack_bound_push": 1e-6}
-_SOLVED = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Success", "success")
 
 
 class InfeasibleError(AuvsymError, ValueError):
@@ -135,7 +135,9 @@ class Solver:
         violation = np.maximum(args["lbg"] - g, g - args["ubg"])
         X, T, adot, _ = problem.layout.split(w)
         T_, energy, smooth = problem.metrics(w, current_value)
-        status = str(stats.get("return_status", stats.get("success")))
+        status = str(stats.get("return_status", ""))
+        if self.name == "fatrop":  # FATROP reports a numeric code; 0 is success
+            status = "Solve_Succeeded" if stats.get("success") else f"FATROP return code {status}"
         solution = Solution(
             w=w, X=X, adot=adot, T=T, t=np.linspace(0, T, problem.N + 1), success=bool(stats.get("success")),
             status=status, iterations=int(stats.get("iter_count", -1)), solve_time=elapsed,
