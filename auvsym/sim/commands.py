@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import AuvsymError
+from ..errors import AuvsymError, _printable
 from ..io import atomic_write_text
 
 __all__ = ["COMMAND_COLUMNS", "TRACK_COLUMNS", "MISSION_CHANNELS", "Schedule", "Log", "LogError", "read_log",
@@ -129,7 +129,7 @@ def as_schedules(commands: Mapping[str, Any] | None,
                 if pairs.ndim != 2 or pairs.shape[1] != 2:
                     raise ValueError("expected a number, (time, value) pairs or {time = [...], value = [...]}")
                 out[name] = Schedule(pairs[:, 0], pairs[:, 1])
-        except (ValueError, KeyError, TypeError) as exc:
+        except (ValueError, KeyError, TypeError, OverflowError) as exc:
             raise ValueError(f"command {name!r}: {exc}") from None
     if "vctt_rpm" in out and ({"vctt_fwd_rpm", "vctt_aft_rpm"} & out.keys()):
         raise ValueError("give either vctt_rpm (both VCTTs) or vctt_fwd_rpm/vctt_aft_rpm, not both")
@@ -203,62 +203,73 @@ def read_log(path: str | Path) -> Log:
         time; the message names the file, the row (1 = header) and the column.
     """
     path = str(path)
+    where = _printable(path, 1000)
     try:
         handle = open(path, newline="", encoding="utf-8")
-    except OSError as exc:
-        raise LogError(f"{path}: cannot open log: {exc.strerror}") from None
+    except (OSError, ValueError) as exc:  # ValueError: a NUL character in the name
+        raise LogError(f"{where}: cannot open log: {getattr(exc, 'strerror', None) or exc}") from None
     with handle:
-        reader = csv.reader(handle)
         try:
-            header = [name.strip() for name in next(reader)]
-        except StopIteration:
-            raise LogError(f"{path}: empty file, expected a header row with a 'time' column") from None
-        known = {"time", *COMMAND_COLUMNS, *TRACK_COLUMNS}
-        for col, name in enumerate(header, start=1):
-            if name not in known:
-                raise LogError(f"{path}: row 1, column {col}: unknown column name {name!r}; allowed: "
-                               f"time, {', '.join(COMMAND_COLUMNS)}, {', '.join(TRACK_COLUMNS)}")
-        if len(set(header)) != len(header):
-            raise LogError(f"{path}: row 1: duplicate column names in {header}")
-        if "time" not in header:
-            raise LogError(f"{path}: row 1: missing column 'time'")
-        if "vctt_rpm" in header and ({"vctt_fwd_rpm", "vctt_aft_rpm"} & set(header)):
-            raise LogError(f"{path}: row 1: give either vctt_rpm or vctt_fwd_rpm/vctt_aft_rpm, not both")
-        samples = {name: ([], []) for name in header if name != "time"}
-        previous = -math.inf
-        for row_number, row in enumerate(reader, start=2):
-            if not row or all(not cell.strip() for cell in row):
-                continue
-            if len(row) != len(header):
-                raise LogError(f"{path}: row {row_number}: {len(row)} fields, the header has {len(header)}")
-            values = {}
-            for name, cell in zip(header, row, strict=True):
-                cell = cell.strip()
-                if not cell:
-                    if name == "time":
-                        raise LogError(f"{path}: row {row_number}, column 'time': empty time stamp")
-                    continue
-                try:
-                    value = float(cell)
-                except ValueError:
-                    raise LogError(f"{path}: row {row_number}, column {name!r}: not a number: {cell!r}") from None
-                if not math.isfinite(value):
-                    raise LogError(f"{path}: row {row_number}, column {name!r}: {cell!r} is not a finite number")
-                values[name] = value
-            t = values.pop("time")
-            if t <= previous:
-                raise LogError(f"{path}: row {row_number}, column 'time': {t:g} s is not after the previous "
-                               f"time {previous:g} s (time must be strictly increasing)")
-            previous = t
-            for name, value in values.items():
-                samples[name][0].append(t)
-                samples[name][1].append(value)
+            samples = _samples(csv.reader(handle), where)
+        except UnicodeDecodeError as exc:
+            raise LogError(f"{where}: not UTF-8 text (byte {exc.start}): is this a CSV log?") from None
+        except csv.Error as exc:
+            raise LogError(f"{where}: not a readable CSV file: {exc}") from None
     commands, track = {}, {}
     for name, (times, values) in samples.items():
         if not times:
             continue  # a column without any sample carries no information
         (commands if name in COMMAND_COLUMNS else track)[name] = Schedule(np.array(times), np.array(values))
     return Log(path, commands, track)
+
+
+def _samples(reader, where: str) -> dict[str, tuple[list, list]]:
+    """Per column (header name) its sample times and values, from the rows of a CSV log."""
+    try:
+        header = [name.strip() for name in next(reader)]
+    except StopIteration:
+        raise LogError(f"{where}: empty file, expected a header row with a 'time' column") from None
+    known = {"time", *COMMAND_COLUMNS, *TRACK_COLUMNS}
+    for col, name in enumerate(header, start=1):
+        if name not in known:
+            raise LogError(f"{where}: row 1, column {col}: unknown column name {name!r}; allowed: "
+                           f"time, {', '.join(COMMAND_COLUMNS)}, {', '.join(TRACK_COLUMNS)}")
+    if len(set(header)) != len(header):
+        raise LogError(f"{where}: row 1: duplicate column names in {header}")
+    if "time" not in header:
+        raise LogError(f"{where}: row 1: missing column 'time'")
+    if "vctt_rpm" in header and ({"vctt_fwd_rpm", "vctt_aft_rpm"} & set(header)):
+        raise LogError(f"{where}: row 1: give either vctt_rpm or vctt_fwd_rpm/vctt_aft_rpm, not both")
+    samples = {name: ([], []) for name in header if name != "time"}
+    previous = -math.inf
+    for row_number, row in enumerate(reader, start=2):
+        if not row or all(not cell.strip() for cell in row):
+            continue
+        if len(row) != len(header):
+            raise LogError(f"{where}: row {row_number}: {len(row)} fields, the header has {len(header)}")
+        values = {}
+        for name, cell in zip(header, row, strict=True):
+            cell = cell.strip()
+            if not cell:
+                if name == "time":
+                    raise LogError(f"{where}: row {row_number}, column 'time': empty time stamp")
+                continue
+            try:
+                value = float(cell)
+            except ValueError:
+                raise LogError(f"{where}: row {row_number}, column {name!r}: not a number: {cell!r}") from None
+            if not math.isfinite(value):
+                raise LogError(f"{where}: row {row_number}, column {name!r}: {cell!r} is not a finite number")
+            values[name] = value
+        t = values.pop("time")
+        if t <= previous:
+            raise LogError(f"{where}: row {row_number}, column 'time': {t:g} s is not after the previous "
+                           f"time {previous:g} s (time must be strictly increasing)")
+        previous = t
+        for name, value in values.items():
+            samples[name][0].append(t)
+            samples[name][1].append(value)
+    return samples
 
 
 def write_log(path: str | Path, time: np.ndarray, columns: dict) -> Path:

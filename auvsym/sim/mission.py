@@ -26,14 +26,15 @@ Example::
 
 from __future__ import annotations
 
+import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import AuvsymError
-from ..model import Model
+from ..errors import AuvsymError, _printable
+from ..model import Model, ModelOptions
 from .autopilots import AutopilotConfig
 from .commands import Log, as_schedules, read_log
 from .environment import Current
@@ -85,7 +86,25 @@ class Mission:
 
 
 def _fail(path, key, problem):
-    raise MissionError(f"{path}: {key}: {problem}")
+    raise MissionError(f"{_printable(path, 1000)}: {_printable(key)}: {_printable(problem, 1000)}")
+
+
+def _table(path, data, key) -> dict:
+    """``data[key]`` (default empty), which must be a TOML table."""
+    value = data.get(key, {})
+    if not isinstance(value, dict):
+        _fail(path, key, f"must be a table ([{key}]), got {type(value).__name__}")
+    return dict(value)
+
+
+def _number(value) -> bool:
+    """A finite real number (not a bool; TOML integers have no size limit, floats do)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    try:
+        return math.isfinite(float(value))
+    except OverflowError:
+        return False
 
 
 def load_mission(path: str | Path) -> Mission:
@@ -110,38 +129,58 @@ def load_mission(path: str | Path) -> Mission:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
     except OSError as exc:
         raise MissionError(f"{path}: cannot read mission: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise MissionError(f"{path}: not UTF-8 text (byte {exc.start})") from None
     except tomllib.TOMLDecodeError as exc:
         raise MissionError(f"{path}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise MissionError(f"{path}: not valid TOML: arrays or tables nested too deeply") from None
     unknown = sorted(set(data) - _TOP)
     if unknown:
         _fail(path, unknown[0], f"unknown key; allowed: {', '.join(sorted(_TOP))}")
-    mission = Mission(origin=str(path), title=str(data.get("title", "")))
-    mission.vehicle = str(data.get("vehicle", mission.vehicle))
+    for key in ("vehicle", "title"):
+        if key in data and not isinstance(data[key], str):
+            _fail(path, key, f"must be a string, got {type(data[key]).__name__}")
+    mission = Mission(origin=str(path), title=data.get("title", ""))
+    mission.vehicle = data.get("vehicle", mission.vehicle)
     mission.dof = data.get("dof", 6)
-    if mission.dof not in (3, 6):
+    if type(mission.dof) is not int or mission.dof not in (3, 6):
         _fail(path, "dof", f"must be 3 or 6, got {mission.dof!r}")
     for key in ("duration", "dt"):
         if key in data:
             value = data[key]
-            if not isinstance(value, (int, float)) or isinstance(value, bool) or not value > 0:
-                _fail(path, key, f"must be a positive number of seconds, got {value!r}")
+            if not _number(value) or not value > 0:
+                _fail(path, key, f"must be a positive number of seconds (finite), got {value!r}")
             setattr(mission, key, float(value))
-    mission.model_options = dict(data.get("model", {}))
-    mission.initial = dict(data.get("initial", {}))
-    commands = dict(data.get("commands", {}))
+    mission.model_options = _table(path, data, "model")
+    try:
+        ModelOptions(dof=mission.dof, **mission.model_options)
+    except (TypeError, ValueError) as exc:
+        _fail(path, "model", exc)
+    mission.initial = _table(path, data, "initial")
+    for key, value in mission.initial.items():
+        if not _number(value):
+            _fail(path, f"initial.{key}", f"must be a finite number, got {value!r}")
+        mission.initial[key] = float(value)
+    commands = _table(path, data, "commands")
     log_name = commands.pop("log", None)
     if log_name is not None:
-        mission.log = read_log(path.parent / str(log_name))
+        if not isinstance(log_name, str) or not log_name:
+            _fail(path, "commands.log", f"must be a CSV file name, got {log_name!r}")
+        mission.log = read_log(path.parent / log_name)
     try:
         mission.commands = as_schedules(commands)
     except ValueError as exc:
         _fail(path, "commands", exc)
     if "current" in data:
-        mission.current = _current(path, dict(data["current"]))
+        mission.current = _current(path, _table(path, data, "current"))
     if "waypoints" in data:
-        mission.waypoints = _waypoints(path, dict(data["waypoints"]))
+        mission.waypoints = _waypoints(path, _table(path, data, "waypoints"))
     if "autopilot" in data:
-        settings = dict(data["autopilot"])
+        settings = _table(path, data, "autopilot")
+        for key, value in settings.items():
+            if key not in ("depth_control", "heading_control") and not _number(value):
+                _fail(path, f"autopilot.{key}", f"must be a finite number, got {value!r}")
         for key, name in _ANGLE_SETTINGS.items():
             if key in settings:
                 settings[name] = float(np.deg2rad(settings.pop(key)))
@@ -164,7 +203,7 @@ def _current(path, spec) -> Current:
     try:
         return Current(times=spec.get("times"), velocities=spec.get("velocities", spec.get("velocity")),
                        depths=spec.get("depths"), profile=spec.get("profile"))
-    except (ValueError, TypeError) as exc:
+    except (ValueError, TypeError, OverflowError) as exc:
         _fail(path, "current", exc)
 
 
@@ -180,5 +219,5 @@ def _waypoints(path, spec) -> Waypoints:
         if "ned" in spec:
             return Waypoints(spec["ned"])
         return Waypoints.from_latlon(spec["latlon"], spec.get("origin"))
-    except (ValueError, TypeError) as exc:
+    except (ValueError, TypeError, OverflowError) as exc:
         _fail(path, "waypoints", exc)
