@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 from ..sim import load_mission, simulate
+
+EXIT_INTERRUPTED = 130  # as auvsym.cli.main (and the shell) for Ctrl-C
 
 
 def register(sub) -> None:
@@ -47,4 +50,7 @@ def _run(args) -> int:
         from ..sim.plots import save_plots
 
         save_plots(result, args.plot, title=mission.title or Path(args.mission).stem)
+    if result.status == "interrupted":  # Ctrl-C: the steps done were written above; exit as interrupted
+        print(f"auvsym simulate: {result.message}", file=sys.stderr)
+        return EXIT_INTERRUPTED
     return 0 if result.status != "diverged" else 3

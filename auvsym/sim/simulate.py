@@ -299,6 +299,8 @@ def simulate(model: Model, mission_or_commands: Mission | Log | Mapping[str, Any
     SimResult
         Stops early (status "diverged", with a :class:`SimulationWarning`) when the state becomes
         non-finite or a body velocity exceeds :data:`DIVERGENCE_SPEED`; the results so far are kept.
+        On Ctrl-C (KeyboardInterrupt) during the steps it returns the blocks finished so far with status
+        "interrupted" (and a :class:`SimulationWarning`) instead of losing them.
     """
     opts = _resolve(model, mission_or_commands, dict(duration=duration, dt=dt, initial=initial, current=current,
                                                      waypoints=waypoints, autopilot=autopilot, log=log))
@@ -329,8 +331,9 @@ def simulate(model: Model, mission_or_commands: Mission | Log | Mapping[str, Any
     n_c = commands.shape[0]
     status, message, end = "completed", "", n_steps
     dt_ = opts["dt"]
-    with tqdm(total=n_steps, unit="step", disable=(None if progress is None else not progress), leave=False,
-              desc="simulate") as bar:
+    lo, interrupt = 0, _Interrupt()
+    with interrupt, tqdm(total=n_steps, unit="step", disable=(None if progress is None else not progress),
+                         leave=False, desc="simulate") as bar:
         for b in range(n_blocks):
             lo, hi = b * block, min((b + 1) * block, n_steps)
             if controller is not None:
@@ -362,6 +365,10 @@ def simulate(model: Model, mission_or_commands: Mission | Log | Mapping[str, Any
                 end = lo + int(np.argmax(done)) + 1
                 status, message = "mission complete", f"last waypoint reached at t = {end * dt_:.4g} s"
                 break
+    if interrupt.caught:  # Ctrl-C: keep the blocks finished before the one it stopped (steps up to lo)
+        end, status = lo, "interrupted"
+        message = f"interrupted by the user; results kept up to t = {end * dt_:.4g} s"
+        warnings.warn(message, SimulationWarning, stacklevel=2)
     U[:, end] = U[:, end - 1] if end > 0 else 0.0
     keep = slice(0, end + 1)
     cmds = commands[:, keep]
@@ -377,6 +384,19 @@ def simulate(model: Model, mission_or_commands: Mission | Log | Mapping[str, Any
                      given_commands=setup.given + (("depth_cmd", "heading_cmd") if setup.n_waypoints else ()),
                      log=opts["log"],
                      metadata={"dt": opts["dt"], "vehicle": (vehicle or model.vehicle).name, "dof": model.dof})
+
+
+class _Interrupt:
+    """Context that ends its block quietly on Ctrl-C and remembers it (so the steps done can be returned)."""
+
+    caught = False
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, value, traceback) -> bool:
+        self.caught = kind is not None and issubclass(kind, KeyboardInterrupt)
+        return self.caught
 
 
 @dataclass

@@ -1,0 +1,78 @@
+"""Ctrl-C during a long run keeps what was computed: ``simulate`` returns the finished blocks, the CLI
+writes them (--out) and exits 130. The interrupt is raised from a patched compiled block."""
+
+from __future__ import annotations
+
+import importlib
+import json
+
+import numpy as np
+import pytest
+
+from auvsym.cli import main
+from auvsym.sim import SimulationWarning, simulate
+
+simulate_module = importlib.import_module("auvsym.sim.simulate")  # the package exports the function by this name
+
+BLOCK = 5000  # simulate's default block (steps per compiled call)
+
+
+def _interrupt_on_call(monkeypatch, call: int) -> None:
+    """Make the ``call``-th compiled block of every rollout raise KeyboardInterrupt (as Ctrl-C would)."""
+    real = simulate_module.rollout
+
+    class Interrupted:
+        def __init__(self, fn):
+            self.fn = fn
+
+        def buffer(self):
+            buffer, trigger = self.fn.buffer()
+            calls = []
+
+            def step():
+                calls.append(1)
+                if len(calls) == call:
+                    raise KeyboardInterrupt
+                trigger()
+
+            return buffer, step
+
+    monkeypatch.setattr(simulate_module, "rollout", lambda *a, **k: Interrupted(real(*a, **k)))
+
+
+def test_simulate_returns_the_blocks_done(model6, monkeypatch):
+    commands = {"rpm": 1500, "depth_cmd": 5.0}
+    complete = simulate(model6, commands, duration=200.0, initial={"speed": 1.5})
+    _interrupt_on_call(monkeypatch, 3)
+    with pytest.warns(SimulationWarning, match="interrupted"):
+        partial = simulate(model6, commands, duration=200.0, initial={"speed": 1.5})
+    assert partial.status == "interrupted" and "t = 100 s" in partial.message
+    assert partial.time[-1] == pytest.approx(2 * BLOCK * 0.01) and len(partial.time) == 2 * BLOCK + 1
+    np.testing.assert_array_equal(partial.states, complete.states[:2 * BLOCK + 1])
+    np.testing.assert_array_equal(partial.inputs[:-1], complete.inputs[:2 * BLOCK])
+
+
+def test_simulate_interrupted_in_the_first_block_keeps_the_initial_state(model6, monkeypatch):
+    _interrupt_on_call(monkeypatch, 1)
+    with pytest.warns(SimulationWarning, match="interrupted"):
+        result = simulate(model6, {"rpm": 1500}, duration=100.0, initial={"speed": 1.2, "depth": 3.0})
+    assert result.status == "interrupted" and len(result.time) == 1
+    assert result.final_state["u"] == 1.2 and result.final_state["z"] == 3.0
+
+
+def test_cli_writes_the_partial_run_and_exits_130(tmp_path, monkeypatch, capsys):
+    mission = tmp_path / "long.toml"
+    mission.write_text('duration = 200\n[initial]\nspeed = 1.5\n[commands]\nrpm = 1500\ndepth_cmd = 5\n',
+                       encoding="utf-8")
+    out = tmp_path / "partial.csv"
+    _interrupt_on_call(monkeypatch, 4)
+    with pytest.warns(SimulationWarning, match="interrupted"):
+        code = main(["simulate", str(mission), "--out", str(out)])
+    assert code == 130
+    captured = capsys.readouterr()
+    summary = json.loads(captured.out)
+    assert summary["status"] == "interrupted" and summary["time_s"] == pytest.approx(150.0)
+    assert captured.err.count("\n") == 1 and "interrupted" in captured.err
+    rows = out.read_text(encoding="utf-8").splitlines()
+    assert len(rows) == 1 + 3 * BLOCK + 1  # header, then t = 0 ... 150 s
+    assert float(rows[-1].split(",")[0]) == pytest.approx(150.0)
