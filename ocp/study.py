@@ -140,6 +140,7 @@ class StudyResult:
 
     scenario: str
     cases: list
+    interrupted: bool = False  #: Ctrl-C stopped the study: ``cases`` holds the runs finished before it
 
     @property
     def capture_probability(self) -> float:
@@ -207,5 +208,12 @@ def run_study(scenario: Scenario, runs: int = 200, seed: int = 0, workers: int =
             from tqdm import tqdm
 
             iterator = tqdm(cases, desc="docking runs", unit="run")
-        results = [run_case(scenario, case, options) for case in iterator]
+        results = []
+        try:
+            for case in iterator:
+                results.append(run_case(scenario, case, options))
+        except KeyboardInterrupt:  # Ctrl-C: return the runs finished so far (marked), unless there are none
+            if not results:
+                raise
+            return StudyResult(scenario=scenario.name, cases=results, interrupted=True)
     return StudyResult(scenario=scenario.name, cases=sorted(results, key=lambda c: c["index"]))

@@ -1,5 +1,6 @@
-"""Ctrl-C during a long run keeps what was computed: ``simulate`` returns the finished blocks, the CLI
-writes them (--out) and exits 130. The interrupt is raised from a patched compiled block."""
+"""Ctrl-C during a long run keeps what was computed: ``simulate`` returns the finished blocks and
+``auvsym simulate`` writes them (--out); ``auvsym dock-study`` writes the finished runs; both exit 130.
+The interrupt is raised from a patched compiled block or docking run, where a real Ctrl-C lands."""
 
 from __future__ import annotations
 
@@ -76,3 +77,37 @@ def test_cli_writes_the_partial_run_and_exits_130(tmp_path, monkeypatch, capsys)
     rows = out.read_text(encoding="utf-8").splitlines()
     assert len(rows) == 1 + 3 * BLOCK + 1  # header, then t = 0 ... 150 s
     assert float(rows[-1].split(",")[0]) == pytest.approx(150.0)
+
+
+def test_dock_study_writes_the_runs_done_and_exits_130(tmp_path, monkeypatch, capsys):
+    import ocp.study
+
+    real, calls = ocp.study.run_case, []
+
+    def run_case(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(ocp.study, "run_case", run_case)
+    out = tmp_path / "study.csv"
+    code = main(["dock-study", "vertical_plane", "--runs", "3", "--seed", "3", "--out", str(out)])
+    assert code == 130 and len(calls) == 2
+    captured = capsys.readouterr()
+    assert "1 runs" in captured.out  # the summary of the finished run
+    assert captured.err.splitlines()[-1] == "auvsym dock-study: interrupted after 1 of 3 runs"  # after tqdm's bar
+    rows = out.read_text().splitlines()
+    assert len(rows) == 2 and rows[0].startswith("index,range,bearing") and rows[1].startswith("0,")
+
+
+def test_dock_study_interrupted_before_any_run_writes_nothing(tmp_path, monkeypatch, capsys):
+    import ocp.study
+
+    def run_case(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(ocp.study, "run_case", run_case)
+    out = tmp_path / "study.csv"
+    assert main(["dock-study", "vertical_plane", "--runs", "3", "--out", str(out)]) == 130
+    assert not out.exists() and "interrupted" in capsys.readouterr().err

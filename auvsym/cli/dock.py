@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 import time
 
 
@@ -65,6 +66,9 @@ def _study(args) -> int:
     if args.out:
         result.write_csv(args.out)
         print(f"wrote {args.out}")
+    if result.interrupted:
+        print(f"auvsym dock-study: interrupted after {len(result.cases)} of {args.runs} runs", file=sys.stderr)
+        return 130  # as auvsym.cli.main for Ctrl-C
     return 0
 
 
