@@ -310,10 +310,11 @@ def test_arbitrary_text_logs(folder, text):
 ])
 def test_mission_bugs_found_by_fuzzing(folder, text, problem):
     path, load = _mission(folder, text)
-    with pytest.raises(auvsym.sim.MissionError if "log" not in problem else auvsym.AuvsymError) as info:
+    expected = auvsym.sim.LogError if "cannot open log" in problem else auvsym.sim.MissionError
+    with pytest.raises(expected) as info:
         load()
     assert problem in str(info.value)
-    _check_refused(info.value, path) if "cannot open log" not in problem else None
+    _check_refused(info.value, path)
 
 
 @pytest.mark.parametrize("data, problem", [
