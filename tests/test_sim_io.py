@@ -176,3 +176,11 @@ def test_speed_column_is_through_the_water(model6, cavr):
     still = simulate(model6, {}, duration=5.0, current=Current.constant(0.3, 0.4, 0.0), vehicle=neutral,
                      initial={"u": 0.3, "v": 0.4})
     assert np.max(still["speed"]) < 1e-12
+
+
+def test_absurd_duration_is_a_clear_error():
+    import auvsym
+
+    model = auvsym.build_model(auvsym.load_vehicle("remus100_cavr"), dof=3)
+    with pytest.raises(ValueError, match="needs 1e\\+302 steps; at most 5e\\+07"):
+        auvsym.simulate(model, {"rpm": 1000}, duration=1e300)

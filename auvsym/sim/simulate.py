@@ -112,10 +112,17 @@ class _Setup:
     notes: list = field(default_factory=list)
 
 
+#: Longest run [steps] one call may hold: the results alone take ~200 bytes per step.
+MAX_STEPS = 50_000_000
+
+
 def _prepare(model, commands, duration, dt, initial, current, waypoints, autopilot, vehicle) -> _Setup:
     vehicle = vehicle or model.vehicle
     if not dt > 0 or not duration > 0:
         raise ValueError(f"need dt > 0 and duration > 0, got dt={dt}, duration={duration}")
+    if duration / dt > MAX_STEPS:
+        raise ValueError(f"duration {duration:g} s at dt = {dt:g} s needs {duration / dt:.3g} steps; at most "
+                         f"{MAX_STEPS:.0e} fit in memory (shorten the run or raise dt)")
     n_steps = int(round(duration / dt))
     if abs(n_steps * dt - duration) > 1e-9 * max(duration, 1.0):
         raise ValueError(f"duration {duration} s is not a whole number of steps of dt = {dt} s")
