@@ -13,10 +13,23 @@ import numpy as np
 from .sparse_solve import solve_structured
 from .translate import CasadiModel
 
-__all__ = ["model_functions", "FUNCTION_NAMES"]
+__all__ = ["model_functions", "rk4", "FUNCTION_NAMES"]
 
 #: The functions of every generated library, in generation order (C names are ``{prefix}_{name}``).
 FUNCTION_NAMES = ("ode", "jacobians", "step", "rk4_constants", "rk4_step")
+
+
+def rk4(f, x, h):
+    """One classical Runge-Kutta step of length ``h`` [s] of ``x_dot = f(x)`` (inputs held by ``f``).
+
+    The one RK4 formula of the project: simulation, trim checks, identification and code generation
+    build their steps with it, on CasADi SX or MX expressions alike.
+    """
+    k1 = f(x)
+    k2 = f(x + h / 2 * k1)
+    k3 = f(x + h / 2 * k2)
+    k4 = f(x + h * k3)
+    return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
 def model_functions(model, prefix: str = "", param_values=None) -> dict[str, ca.Function]:
@@ -67,11 +80,7 @@ def model_functions(model, prefix: str = "", param_values=None) -> dict[str, ca.
     jacobians = ca.Function(f"{name}jacobians", [x, u, p], [ca.densify(A), ca.densify(B)],
                             ["x", "u", "p"], ["A", "B"])
     dt = ca.SX.sym("dt")
-    k1 = ode(x, u, p)
-    k2 = ode(x + dt / 2 * k1, u, p)
-    k3 = ode(x + dt / 2 * k2, u, p)
-    k4 = ode(x + dt * k3, u, p)
-    x_next = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    x_next = rk4(lambda state: ode(state, u, p), x, dt)
     step = ca.Function(f"{name}step", [x, u, p, dt], [ca.densify(ca.cse(x_next))], ["x", "u", "p", "dt"], ["x_next"])
     x_core, symbols, constant = ca.extract_parametric(x_next, ca.vertcat(p, dt), {"extract_trivial": True})
     c = ca.vertcat(*symbols)

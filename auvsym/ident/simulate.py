@@ -9,6 +9,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
+from ..codegen.functions import rk4
 from ..codegen.translate import CasadiModel
 from ..model import Model
 from .log import MissionLog
@@ -41,11 +42,7 @@ def _build_rk4_step(model: Model) -> ca.Function:
     ode = ca.Function("ode", [cm.x, cm.u, cm.p], [cm.xdot])
     x, u, p = cm.x, cm.u, cm.p
     h = ca.SX.sym("h")
-    k1 = ode(x, u, p)
-    k2 = ode(x + h / 2 * k1, u, p)
-    k3 = ode(x + h / 2 * k2, u, p)
-    k4 = ode(x + h * k3, u, p)
-    return ca.Function("rk4_step", [x, u, h, p], [x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)],
+    return ca.Function("rk4_step", [x, u, h, p], [rk4(lambda state: ode(state, u, p), x, h)],
                        ["x", "u", "h", "p"], ["x_next"])
 
 

@@ -19,6 +19,7 @@ import casadi as ca
 import numpy as np
 
 from ..codegen import casadi_functions
+from ..codegen.functions import rk4
 from .operating_point import actuator_limits
 
 __all__ = ["closed_loop_rollout"]
@@ -30,11 +31,7 @@ def _rk4_step(model, dt):
     ode = casadi_functions(model)["ode"]
     n_x, n_u, n_p = len(model.state_names), len(model.input_names), len(model.param_names)
     x, u, p = ca.SX.sym("x", n_x), ca.SX.sym("u", n_u), ca.SX.sym("p", n_p)
-    k1 = ode(x, u, p)
-    k2 = ode(x + dt / 2 * k1, u, p)
-    k3 = ode(x + dt / 2 * k2, u, p)
-    k4 = ode(x + dt * k3, u, p)
-    return ca.Function("rk4", [x, u, p], [x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+    return ca.Function("rk4", [x, u, p], [rk4(lambda state: ode(state, u, p), x, dt)])
 
 
 def _rollout_function(model, dt, steps):

@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..codegen import compile_function
+from ..codegen.functions import rk4
 from ..codegen.translate import CasadiModel
 from ..model import Model
 from .autopilots import pid, speed_weight, wrap_angle
@@ -202,11 +203,7 @@ def closed_loop_step(model: Model, n_waypoints: int = 0, n_profile: int = 0) -> 
     u = ca.vertcat(*(act[name] for name in model.input_names))
 
     # ---------------------------------------------------------------- RK4 with the inputs held over the step
-    k1 = ode(x, u, p, minv)
-    k2 = ode(x + dt / 2 * k1, u, p, minv)
-    k3 = ode(x + dt / 2 * k2, u, p, minv)
-    k4 = ode(x + dt * k3, u, p, minv)
-    x_next = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    x_next = rk4(lambda state: ode(state, u, p, minv), x, dt)
 
     def advance(phase, k):
         return ca.if_else(phase + 1 > k - 0.5, 0, phase + 1)
