@@ -1,0 +1,26 @@
+"""The Monte-Carlo study on a Dask cluster (a LocalCluster here) gives the runs the local path gives."""
+
+import pytest
+from dask.distributed import LocalCluster
+
+import ocp
+from ocp.study import StudyOptions, run_study
+
+
+@pytest.fixture(scope="module")
+def small():
+    return ocp.load_scenario("vertical_plane").with_changes(discretisation={"intervals": 20})
+
+
+def test_dask_study_matches_the_local_study(small):
+    options = StudyOptions(range=(15.0, 20.0), depth_offset=1.0, speed=(0.8, 1.0), current_speed=0.05)
+    local = run_study(small, runs=2, seed=11, options=options)
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+        remote = run_study(small, runs=2, seed=11, options=options, dask_address=cluster.scheduler_address)
+    assert [c["index"] for c in remote.cases] == [c["index"] for c in local.cases]
+    for a, b in zip(local.cases, remote.cases, strict=True):
+        # The same seeded case, solved and verified the same way on a worker: same outcome, same numbers.
+        for key in ("range", "depth_offset", "converged", "captured", "iterations"):
+            assert a[key] == b[key], key
+        assert a["radial"] == pytest.approx(b["radial"], rel=1e-9, abs=1e-12)
+    assert remote.capture_probability == local.capture_probability
