@@ -94,6 +94,18 @@ def test_csv_errors_name_row_and_column(tmp_path):
         read_thrust_csv(path)
     with pytest.raises(ThrustStandError, match="unknown law"):
         fit_thrust_file(write_csv(tmp_path / "ok.csv", good), law="jet")
+    # A logged sweep: its time stamps must increase (RPM order is free).
+    sweep = tmp_path / "sweep.csv"
+    sweep.write_text("time,rpm,force\n0,3000,2.9\n1,1000,0.3\n\n1,2000,1.3\n")
+    with pytest.raises(ThrustStandError, match=r"row 5, column 'time': 1 s is not after 1 s"):
+        read_thrust_csv(sweep)
+    sweep.write_text("time,rpm,force\n0,3000,2.9\n1,1000,0.3\n2,2000,1.3\n")
+    rpm, force = read_thrust_csv(sweep)
+    np.testing.assert_array_equal(rpm, [3000, 1000, 2000])
+    binary = tmp_path / "binary.csv"
+    binary.write_bytes(b"rpm,force\n\xff\xfe\x00\n")
+    with pytest.raises(ThrustStandError, match="not a CSV text file"):
+        read_thrust_csv(binary)
 
 
 def test_confidence_levels_from_relative_ci():

@@ -182,7 +182,9 @@ def _regressor(n: np.ndarray, spec: _Branch) -> np.ndarray:
 def read_thrust_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     """Read a thrust-stand CSV with a header row and columns ``rpm`` [RPM] and ``force`` [N].
 
-    Other columns are ignored. Rows are numbered as in the file (header = row 1).
+    The rows may come in any RPM order (a stand may sweep up, down or at random). An optional ``time``
+    column [s] (a logged sweep) must be strictly increasing. Other columns are ignored. Rows are
+    numbered as in the file (header = row 1).
 
     Returns
     -------
@@ -191,13 +193,17 @@ def read_thrust_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     Raises
     ------
     ThrustStandError
-        Missing column, a non-numeric or non-finite value (naming row and column), no data rows.
+        Missing column, a non-numeric or non-finite value (naming row and column), a ``time`` that
+        does not increase, no data rows, a file that is not UTF-8 text.
     """
     path = Path(path)
     if not path.is_file():
         raise ThrustStandError(f"{path}: no such file")
-    with path.open(newline="", encoding="utf-8") as handle:
-        rows = list(csv.reader(handle))
+    try:
+        with path.open(newline="", encoding="utf-8") as handle:
+            rows = list(csv.reader(handle))
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise ThrustStandError(f"{path}: not a CSV text file ({type(exc).__name__})") from None
     if not rows:
         raise ThrustStandError(f"{path}: empty file (expected a header row with rpm, force)")
     header = [name.strip() for name in rows[0]]
@@ -205,11 +211,13 @@ def read_thrust_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         if name not in header:
             raise ThrustStandError(f"{path}: missing column {name!r} (header: {', '.join(header)}); "
                                    "need rpm [RPM] and force [N]")
-    columns = {name: header.index(name) for name in ("rpm", "force")}
+    columns = {name: header.index(name) for name in ("rpm", "force", "time") if name in header}
     data = {name: [] for name in columns}
+    numbers = []
     for number, row in enumerate(rows[1:], start=2):
         if not any(cell.strip() for cell in row):
             continue
+        numbers.append(number)
         for name, j in columns.items():
             text = row[j] if j < len(row) else ""
             try:
@@ -221,6 +229,12 @@ def read_thrust_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
             data[name].append(value)
     if not data["rpm"]:
         raise ThrustStandError(f"{path}: no data rows")
+    if "time" in data:
+        steps = np.diff(data["time"])
+        if np.any(steps <= 0):
+            bad = int(np.argmax(steps <= 0)) + 1  # the first data row whose time does not increase
+            raise ThrustStandError(f"{path}: row {numbers[bad]}, column 'time': {data['time'][bad]:g} s is not after "
+                                   f"{data['time'][bad - 1]:g} s (time must be strictly increasing)")
     return np.array(data["rpm"]), np.array(data["force"])
 
 
