@@ -18,7 +18,12 @@ MODULES = ["auvsym", "auvsym.analysis", "auvsym.analysis.reynolds", "auvsym.anal
            "auvsym.linear.state_space", "auvsym.linear.tuning",
            "auvsym.sim", "auvsym.sim.autopilots", "auvsym.sim.commands", "auvsym.sim.environment",
            "auvsym.sim.guidance", "auvsym.sim.loop", "auvsym.sim.mission", "auvsym.sim.plots", "auvsym.sim.reference",
-           "auvsym.sim.results", "auvsym.sim.simulate"]
+           "auvsym.sim.results", "auvsym.sim.simulate",
+           "auvsym.codegen", "auvsym.codegen.build", "auvsym.codegen.bundled", "auvsym.codegen.cache",
+           "auvsym.codegen.csource", "auvsym.codegen.functions", "auvsym.codegen.generated_model",
+           "auvsym.codegen.translate",
+           "auvsym.ident", "auvsym.ident.log", "auvsym.ident.simulate", "auvsym.ident.synthetic",
+           "auvsym.ident.thrust", "auvsym.ident.trajectory", "auvsym.ident.variant"]
 
 
 def _public_objects():

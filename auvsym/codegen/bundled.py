@@ -15,13 +15,19 @@ import filecmp
 import hashlib
 import json
 import tempfile
+from collections.abc import Iterable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import casadi as ca
 
 from ..io import atomic_write_text
 from .cache import GENERATOR_VERSION
 from .csource import c_source
+
+if TYPE_CHECKING:
+    from ..model import Model
+    from ..vehicle import Vehicle
 
 __all__ = ["BUNDLED_VEHICLES", "BUNDLED_DOFS", "write_model_sources", "write_generated", "stale_files"]
 
@@ -33,13 +39,27 @@ _MANIFEST = "manifest.json"
 _HAND_WRITTEN = ("examples", "README.md")
 
 
-def write_model_sources(model, folder: Path, baked: bool = False) -> dict:
+def write_model_sources(model: Model, folder: Path, baked: bool = False) -> dict:
     """Write ``{prefix}.c`` and ``{prefix}.h`` of ``model`` into ``folder`` (atomically).
+
+    Parameters
+    ----------
+    model : Model
+        From :func:`auvsym.build_model`.
+    folder : Path
+        Output folder (created if missing).
+    baked : bool
+        Fold the vehicle's parameter values into the code instead of keeping them as inputs.
 
     Returns
     -------
     dict
         The manifest entry: vehicle, dof, prefix, options, input hash, files with SHA-256, names.
+
+    Raises
+    ------
+    ValueError
+        The vehicle name does not make a C identifier.
     """
     source = c_source(model, baked=baked)
     folder = Path(folder)
@@ -53,7 +73,7 @@ def write_model_sources(model, folder: Path, baked: bool = False) -> dict:
             "param_names": [] if baked else list(model.param_names)}
 
 
-def write_generated(root: Path, vehicles=None, progress: bool = False) -> Path:
+def write_generated(root: Path, vehicles: Iterable[Vehicle] | None = None, progress: bool = False) -> Path:
     """(Re)write the sources of the bundled vehicles and ``manifest.json`` under ``root``.
 
     Parameters
@@ -94,6 +114,16 @@ def stale_files(root: Path) -> list[str]:
 
     Regenerates into a temporary folder and compares every file both ways (changed, missing, extra),
     ignoring the hand-written ``examples/`` and ``README.md``.
+
+    Parameters
+    ----------
+    root : Path
+        The ``generated/`` folder to check.
+
+    Returns
+    -------
+    list of str
+        Paths relative to ``root`` (``/``-separated), sorted.
     """
     root = Path(root)
     with tempfile.TemporaryDirectory(prefix="auvsym-generated-") as fresh:

@@ -12,11 +12,17 @@ import hashlib
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import casadi as ca
 
 from .cache import GENERATOR_VERSION
 from .functions import FUNCTION_NAMES, model_functions
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from ..model import Model
 
 __all__ = ["CSource", "c_source", "equations_hash", "model_prefix"]
 
@@ -47,16 +53,45 @@ class CSource:
     functions: dict
 
 
-def model_prefix(model, baked: bool = False) -> str:
-    """C prefix for ``model``: ``{vehicle}_{dof}dof`` (``_baked`` appended for a baked build)."""
+def model_prefix(model: Model, baked: bool = False) -> str:
+    """C prefix for ``model``: ``{vehicle}_{dof}dof`` (``_baked`` appended for a baked build).
+
+    Parameters
+    ----------
+    model : Model
+        From :func:`auvsym.build_model`.
+    baked : bool
+        True for a build with the parameter values folded in.
+
+    Returns
+    -------
+    str
+        A C identifier, also the file stem of the generated sources.
+
+    Raises
+    ------
+    ValueError
+        The vehicle name does not make an ASCII C identifier.
+    """
     prefix = f"{model.vehicle.name}_{model.dof}dof" + ("_baked" if baked else "")
     if not (prefix.isidentifier() and prefix.isascii()):
         raise ValueError(f"vehicle name {model.vehicle.name!r} does not make a C identifier")
     return prefix
 
 
-def equations_hash(model) -> str:
-    """SHA-256 of what generated code depends on: options, names and the SymPy equations (not the values)."""
+def equations_hash(model: Model) -> str:
+    """SHA-256 of what generated code depends on: options, names and the SymPy equations (not the values).
+
+    Parameters
+    ----------
+    model : Model
+        From :func:`auvsym.build_model`.
+
+    Returns
+    -------
+    str
+        64 hexadecimal digits.
+    """
     import sympy as sp
 
     parts = [repr(model.options), repr(model.state_names), repr(model.input_names), repr(model.param_names)]
@@ -64,20 +99,26 @@ def equations_hash(model) -> str:
     return hashlib.sha256("\n".join(parts).encode("utf-8")).hexdigest()
 
 
-def c_source(model, baked: bool = False, param_values=None) -> CSource:
+def c_source(model: Model, baked: bool = False, param_values: ArrayLike | None = None) -> CSource:
     """Generate the stamped C source and header of ``model``.
 
     Parameters
     ----------
     model : Model
+        From :func:`auvsym.build_model`.
     baked : bool
         Fold ``param_values`` (default: the model's vehicle values) into the code; ``p`` then has size 0.
     param_values : array_like, shape (n_p,), optional
-        Values for a baked build.
+        Values for a baked build, SI units in ``model.param_names`` order (ignored unless ``baked``).
 
     Returns
     -------
     CSource
+
+    Raises
+    ------
+    ValueError
+        The vehicle name does not make a C identifier, or ``param_values`` has the wrong size.
     """
     prefix = model_prefix(model, baked)
     values = None

@@ -7,23 +7,49 @@ parameter values into the expressions instead (its ``p`` input is empty).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import TYPE_CHECKING, TypeVar
+
 import casadi as ca
 import numpy as np
 
 from .sparse_solve import solve_structured
 from .translate import CasadiModel
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from ..model import Model
+
 __all__ = ["model_functions", "rk4", "FUNCTION_NAMES"]
 
 #: The functions of every generated library, in generation order (C names are ``{prefix}_{name}``).
 FUNCTION_NAMES = ("ode", "jacobians", "step", "rk4_constants", "rk4_step")
 
+#: A state: CasADi SX or MX expression, or a numpy array.
+T = TypeVar("T")
 
-def rk4(f, x, h):
+
+def rk4(f: Callable[[T], T], x: T, h: float | T) -> T:
     """One classical Runge-Kutta step of length ``h`` [s] of ``x_dot = f(x)`` (inputs held by ``f``).
 
     The one RK4 formula of the project: simulation, trim checks, identification and code generation
     build their steps with it, on CasADi SX or MX expressions alike.
+
+    Parameters
+    ----------
+    f : callable
+        ``f(x) -> x_dot``, same type and shape as ``x`` (e.g. the Model's ``ode`` with ``u`` and
+        ``p`` bound).
+    x : casadi.SX, casadi.MX or ndarray, shape (n_x,)
+        State at the start of the step.
+    h : float or the type of ``x`` (scalar)
+        Step length [s].
+
+    Returns
+    -------
+    Same type as ``x``, shape (n_x,)
+        State after the step.
     """
     k1 = f(x)
     k2 = f(x + h / 2 * k1)
@@ -32,12 +58,13 @@ def rk4(f, x, h):
     return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
-def model_functions(model, prefix: str = "", param_values=None) -> dict[str, ca.Function]:
+def model_functions(model: Model, prefix: str = "", param_values: ArrayLike | None = None) -> dict[str, ca.Function]:
     """Build the CasADi SX Functions of ``model``.
 
     Parameters
     ----------
     model : Model
+        From :func:`auvsym.build_model`.
     prefix : str
         Prepended as ``{prefix}_`` to the Function names (a C identifier, or empty).
     param_values : array_like, shape (n_p,), optional
@@ -56,6 +83,11 @@ def model_functions(model, prefix: str = "", param_values=None) -> dict[str, ca.
         ``rk4_constants``: (p, dt) -> c, every sub-expression of the step that depends on ``p`` and
         ``dt`` only, and ``rk4_step``: (x, u, c) -> x_next, the rest: together the same step, split so
         that a rollout evaluates the constant part once (CasADi's ``extract_parametric``).
+
+    Raises
+    ------
+    ValueError
+        ``param_values`` does not have one entry per parameter.
     """
     cm = CasadiModel(model)
     x, u, p = cm.x, cm.u, cm.p

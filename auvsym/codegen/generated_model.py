@@ -12,20 +12,26 @@ from __future__ import annotations
 import ctypes
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .cache import CompilerNotFound, cached_library
 from .csource import CSource, c_source
 from .functions import FUNCTION_NAMES
+
+if TYPE_CHECKING:
+    from ..model import Model
 
 __all__ = ["GeneratedModel", "generate"]
 
 _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
 
 
-def generate(model, baked: bool = False, param_values=None, cache: Path | None = None) -> GeneratedModel:
+def generate(model: Model, baked: bool = False, param_values: ArrayLike | None = None,
+             cache: Path | None = None) -> GeneratedModel:
     """Generate, compile (cached) and load the numerical functions of ``model``.
 
     Parameters
@@ -44,6 +50,17 @@ def generate(model, baked: bool = False, param_values=None, cache: Path | None =
     Returns
     -------
     GeneratedModel
+
+    Raises
+    ------
+    ValueError
+        ``param_values`` (baked build) does not have one entry per parameter, or the vehicle name
+        does not make a C identifier.
+
+    Warns
+    -----
+    RuntimeWarning
+        No C compiler: the functions run on the CasADi virtual machine (slower, same results).
     """
     return GeneratedModel(model, c_source(model, baked=baked, param_values=param_values), baked, cache)
 
@@ -69,7 +86,7 @@ class GeneratedModel:
         The generated C and its stamp (``source.stamp``: argument order, versions, ``source.input_hash``).
     """
 
-    def __init__(self, model, source: CSource, baked: bool, cache: Path | None = None):
+    def __init__(self, model: Model, source: CSource, baked: bool, cache: Path | None = None):
         self.model = model
         self.baked = baked
         self.source = source
@@ -146,7 +163,7 @@ class GeneratedModel:
         return _vector(p, self.n_p, "p")
 
     # ------------------------------------------------------------------ evaluations
-    def ode(self, x, u, p=None) -> np.ndarray:
+    def ode(self, x: ArrayLike, u: ArrayLike, p: ArrayLike | None = None) -> np.ndarray:
         """State derivative ``f(x, u, p)``.
 
         Parameters
@@ -161,31 +178,74 @@ class GeneratedModel:
         Returns
         -------
         ndarray, shape (n_x,)
+            ``dx/dt`` in state order [m/s^2, rad/s^2, m/s, rad/s].
+
+        Raises
+        ------
+        ValueError
+            An argument has the wrong number of entries, or ``p`` is given to a baked build.
         """
         self._load(x, u, p)
         self._ode[1]()
         return self._xdot.copy()
 
-    def jacobians(self, x, u, p=None) -> tuple[np.ndarray, np.ndarray]:
+    def jacobians(self, x: ArrayLike, u: ArrayLike, p: ArrayLike | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Jacobians ``A = df/dx``, shape (n_x, n_x), and ``B = df/du``, shape (n_x, n_u) (CasADi AD).
 
-        Parameters as for :meth:`ode`.
+        Parameters
+        ----------
+        x : array_like, shape (n_x,)
+            State [m/s, rad/s, m, rad].
+        u : array_like, shape (n_u,)
+            Inputs [RPM, rad, N, N m, m/s].
+        p : array_like, shape (n_p,), optional
+            Parameters in ``param_names`` order; default the model's vehicle values (omit when baked).
+
+        Returns
+        -------
+        A : ndarray, shape (n_x, n_x)
+        B : ndarray, shape (n_x, n_u)
+
+        Raises
+        ------
+        ValueError
+            An argument has the wrong number of entries, or ``p`` is given to a baked build.
         """
         self._load(x, u, p)
         self._jac[1]()
         return np.array(self._A), np.array(self._B)
 
-    def step(self, x, u, p=None, dt=0.01) -> np.ndarray:
-        """State after one classical RK4 step of ``dt`` [s] with ``u`` held constant; shape (n_x,).
+    def step(self, x: ArrayLike, u: ArrayLike, p: ArrayLike | None = None, dt: float = 0.01) -> np.ndarray:
+        """State after one classical RK4 step of ``dt`` [s] with ``u`` held constant.
 
-        Parameters as for :meth:`ode`.
+        Parameters
+        ----------
+        x : array_like, shape (n_x,)
+            State [m/s, rad/s, m, rad].
+        u : array_like, shape (n_u,)
+            Inputs [RPM, rad, N, N m, m/s], held over the step.
+        p : array_like, shape (n_p,), optional
+            Parameters in ``param_names`` order; default the model's vehicle values (omit when baked).
+        dt : float
+            Step [s], > 0.
+
+        Returns
+        -------
+        ndarray, shape (n_x,)
+            State at ``t + dt``.
+
+        Raises
+        ------
+        ValueError
+            An argument has the wrong number of entries, ``p`` is given to a baked build, or
+            ``dt`` is not positive.
         """
         self._load(x, u, p)
         self._dt[0] = _positive(dt)
         self._step[1]()
         return self._x_next.copy()
 
-    def rollout(self, x0, U, p=None, dt=0.01) -> np.ndarray:
+    def rollout(self, x0: ArrayLike, U: ArrayLike, p: ArrayLike | None = None, dt: float = 0.01) -> np.ndarray:
         """Open-loop simulation: ``len(U)`` RK4 steps of ``dt`` [s] in one compiled call.
 
         Parameters
@@ -203,6 +263,13 @@ class GeneratedModel:
         -------
         ndarray, shape (N + 1, n_x)
             States at t = 0, dt, ..., N dt; row 0 is ``x0``.
+
+        Raises
+        ------
+        ValueError
+            Wrong shapes, ``p`` given to a baked build, or ``dt`` not positive.
+        RuntimeError
+            The compiled rollout returned a non-zero status.
         """
         x0 = _vector(x0, self.n_x, "x0")
         U = np.ascontiguousarray(U, dtype=float)

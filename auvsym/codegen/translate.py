@@ -6,10 +6,15 @@ operation, and anything else is an error rather than a silent approximation.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import casadi as ca
 import sympy as sp
 
 from .sparse_solve import solve_structured
+
+if TYPE_CHECKING:
+    from ..model import Model
 
 __all__ = ["to_casadi", "casadi_functions", "CasadiModel"]
 
@@ -26,6 +31,30 @@ def to_casadi(expr: sp.Expr, mapping: dict[sp.Symbol, ca.SX], _memo: dict | None
     ``constants`` names symbols (parameters) that stay fixed over a simulation: in a product their
     factors are multiplied first, so a product of parameters is one sub-expression that generated
     code can evaluate once per parameter set rather than at every step.
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+        Scalar expression built from the operations the Model uses (arithmetic, powers, the
+        elementary functions, ``Piecewise``).
+    mapping : dict of sympy.Symbol to casadi.SX
+        The CasADi scalar for every free symbol of ``expr``.
+    constants : frozenset of sympy.Symbol
+        Symbols fixed over a simulation (the parameters), grouped first in products.
+    _memo : dict, optional
+        Internal: sub-expressions already translated, shared between the calls for one Model so a
+        common sub-expression becomes one SX node.
+
+    Returns
+    -------
+    casadi.SX
+        Scalar (1 x 1) expression, exactly the same function as ``expr``.
+
+    Raises
+    ------
+    ValueError
+        A free symbol has no entry in ``mapping``, or ``expr`` uses an operation with no CasADi
+        counterpart.
     """
     memo = {} if _memo is None else _memo
     if expr in memo:
@@ -102,9 +131,26 @@ def _condition(cond, mapping, memo, constants):
 
 
 class CasadiModel:
-    """CasADi SX symbols and expressions of a Model: ``x, u, p`` and ``xdot = f(x, u, p)``."""
+    """CasADi SX symbols and expressions of a Model: ``x, u, p`` and ``xdot = f(x, u, p)``.
 
-    def __init__(self, model):
+    Parameters
+    ----------
+    model : Model
+        From :func:`auvsym.build_model`.
+
+    Attributes
+    ----------
+    x, u, p : casadi.SX, shapes (n_x, 1), (n_u, 1), (n_p, 1)
+        State, input and parameter symbols in the Model's order.
+    mass : casadi.SX, shape (n_nu, n_nu)
+        Sparse mass matrix ``M`` (rigid body plus added mass) of the velocity states.
+    forcing : casadi.SX, shape (n_nu, 1)
+        Right-hand side ``f`` of ``M nu_dot = f`` [N, N m].
+    xdot : casadi.SX, shape (n_x, 1)
+        State derivative: ``M^-1 f`` then the kinematics.
+    """
+
+    def __init__(self, model: Model):
         self.model = model
         self.x = ca.SX.sym("x", len(model.state_names))
         self.u = ca.SX.sym("u", len(model.input_names))
@@ -129,13 +175,19 @@ class CasadiModel:
         self.xdot = ca.vertcat(solve_structured(mass, forcing), kinematics)
 
 
-def casadi_functions(model) -> dict[str, ca.Function]:
+def casadi_functions(model: Model) -> dict[str, ca.Function]:
     """The Model as CasADi Functions (SX virtual machine): ``ode(x, u, p) -> xdot`` and Jacobians.
+
+    Parameters
+    ----------
+    model : Model
+        From :func:`auvsym.build_model`.
 
     Returns
     -------
-    dict
-        ``ode``: (x, u, p) -> xdot; ``jacobians``: (x, u, p) -> (A = df/dx, B = df/du).
+    dict of casadi.Function
+        ``ode``: (x, u, p) -> xdot, shapes (n_x,), (n_u,), (n_p,) -> (n_x,); ``jacobians``:
+        (x, u, p) -> (A = df/dx, shape (n_x, n_x), B = df/du, shape (n_x, n_u)).
     """
     cm = CasadiModel(model)
     names = dict(input_names=["x", "u", "p"])

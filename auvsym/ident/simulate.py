@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..codegen.functions import rk4
 from ..codegen.translate import CasadiModel
@@ -33,7 +34,19 @@ def _cached(kind: str, model: Model, *args):
 
 
 def rk4_step(model: Model) -> ca.Function:
-    """``step(x, u, h, p) -> x_next``: one classical RK4 step of length h [s] with u held constant."""
+    """One classical RK4 step of ``model`` as a CasADi Function (memoised per model).
+
+    Parameters
+    ----------
+    model : Model
+        From :func:`auvsym.build_model`.
+
+    Returns
+    -------
+    casadi.Function
+        ``step(x, u, h, p) -> x_next``, shapes (n_x,), (n_u,), scalar [s], (n_p,) -> (n_x,), with
+        ``u`` held constant over the step of length ``h``.
+    """
     return _cached("step", model)
 
 
@@ -48,6 +61,18 @@ def _build_rk4_step(model: Model) -> ca.Function:
 
 def input_matrix(model: Model, log: MissionLog) -> np.ndarray:
     """Model inputs at each sample, shape (n_u, n): logged actuator commands, zero where not logged.
+
+    Parameters
+    ----------
+    model : Model
+        From :func:`auvsym.build_model`.
+    log : MissionLog
+        The logged mission (n samples), in model units.
+
+    Returns
+    -------
+    ndarray, shape (n_u, n)
+        Inputs in ``model.input_names`` order [RPM, rad, m/s]; ocean current zero.
 
     Raises
     ------
@@ -65,8 +90,22 @@ def input_matrix(model: Model, log: MissionLog) -> np.ndarray:
 
 
 def initial_state(model: Model, log: MissionLog, index: int = 0) -> np.ndarray:
-    """State at sample ``index`` from the measured track (the nearest logged sample of each channel);
-    unmeasured states are zero, shape (n_x,)."""
+    """State at sample ``index`` from the measured track (the nearest logged sample of each channel).
+
+    Parameters
+    ----------
+    model : Model
+        From :func:`auvsym.build_model`.
+    log : MissionLog
+        The logged mission, in model units.
+    index : int
+        Sample number (0 = first sample).
+
+    Returns
+    -------
+    ndarray, shape (n_x,)
+        State in ``model.state_names`` order [m/s, rad/s, m, rad]; unmeasured states are zero.
+    """
     x0 = np.zeros(len(model.state_names))
     for name, values in log.track.items():
         logged = np.flatnonzero(np.isfinite(values))
@@ -79,13 +118,15 @@ def _build_rollout(model: Model, steps: int) -> ca.Function:
     return rk4_step(model).mapaccum("rollout", steps)
 
 
-def rollout(model: Model, x0, inputs, time, p) -> np.ndarray:
+def rollout(model: Model, x0: ArrayLike, inputs: ArrayLike, time: ArrayLike, p: ArrayLike) -> np.ndarray:
     """States at every sample time, starting from ``x0`` at ``time[0]``.
 
     Parameters
     ----------
     model : Model
+        From :func:`auvsym.build_model`.
     x0 : array_like, shape (n_x,)
+        State at ``time[0]`` [m/s, rad/s, m, rad].
     inputs : array_like, shape (n_u, n)
         Inputs at each sample, held until the next sample.
     time : array_like, shape (n,)
@@ -96,6 +137,7 @@ def rollout(model: Model, x0, inputs, time, p) -> np.ndarray:
     Returns
     -------
     ndarray, shape (n_x, n)
+        State at each sample time; column 0 is ``x0``.
     """
     time = np.asarray(time, dtype=float)
     steps = len(time) - 1
@@ -115,11 +157,22 @@ def _build_resets(model: Model, steps: int) -> ca.Function:
     return step.mapaccum("rollout_with_resets", steps)
 
 
-def rollout_with_resets(model: Model, x0, inputs, time, p, values, mask) -> np.ndarray:
+def rollout_with_resets(model: Model, x0: ArrayLike, inputs: ArrayLike, time: ArrayLike, p: ArrayLike,
+                        values: ArrayLike, mask: ArrayLike) -> np.ndarray:
     """Like :func:`rollout`, but before each step the states where ``mask`` is 1 are set to ``values``.
 
     Parameters
     ----------
+    model : Model
+        From :func:`auvsym.build_model`.
+    x0 : array_like, shape (n_x,)
+        State at ``time[0]`` [m/s, rad/s, m, rad].
+    inputs : array_like, shape (n_u, n)
+        Inputs at each sample, held until the next sample.
+    time : array_like, shape (n,)
+        Sample times [s], strictly increasing.
+    p : array_like, shape (n_p,)
+        Parameters in ``model.param_names`` order.
     values, mask : array_like, shape (n_x, n)
         Replacement values and 0/1 mask per sample (the last column is not used).
 
@@ -138,8 +191,30 @@ def rollout_with_resets(model: Model, x0, inputs, time, p, values, mask) -> np.n
     return np.hstack([np.asarray(x0, dtype=float).reshape(-1, 1), np.asarray(states)])
 
 
-def simulate_log(model: Model, log: MissionLog, p=None, x0=None) -> np.ndarray:
-    """Roll ``model`` out on the log's commands from its first measured state (or ``x0``), shape (n_x, n)."""
+def simulate_log(model: Model, log: MissionLog, p: ArrayLike | None = None, x0: ArrayLike | None = None) -> np.ndarray:
+    """Roll ``model`` out on the log's commands from its first measured state (or ``x0``).
+
+    Parameters
+    ----------
+    model : Model
+        From :func:`auvsym.build_model`.
+    log : MissionLog
+        The logged mission (n samples), in model units.
+    p : array_like, shape (n_p,), optional
+        Parameters in ``model.param_names`` order; default the model's vehicle values.
+    x0 : array_like, shape (n_x,), optional
+        Initial state; default :func:`initial_state` of the log.
+
+    Returns
+    -------
+    ndarray, shape (n_x, n)
+        Predicted state at each sample time.
+
+    Raises
+    ------
+    ValueError
+        The log commands an actuator the model does not have.
+    """
     p = model.param_values() if p is None else p
     x0 = initial_state(model, log) if x0 is None else x0
     return rollout(model, x0, input_matrix(model, log), log.time, p)

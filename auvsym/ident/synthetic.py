@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..model import Model
 from .log import MissionLog
@@ -53,7 +54,8 @@ def manoeuvre(duration: float, dt: float = 0.1, *, stern_deg: float = 6.0, stern
     return time, actuators
 
 
-def synthetic_log(model: Model, p, time, actuators: dict, x0, noise: dict, seed: int = 0) -> MissionLog:
+def synthetic_log(model: Model, p: ArrayLike, time: ArrayLike, actuators: dict, x0: ArrayLike, noise: dict,
+                  seed: int = 0) -> MissionLog:
     """Simulate ``model`` with parameters ``p`` and return the noisy measured track as a log.
 
     Parameters
@@ -62,14 +64,22 @@ def synthetic_log(model: Model, p, time, actuators: dict, x0, noise: dict, seed:
         Without current inputs.
     p : array_like, shape (n_p,)
         True parameters in ``model.param_names`` order.
-    time : ndarray, shape (n,)
+    time : array_like, shape (n,)
+        Sample times [s], strictly increasing.
     actuators : dict of str to ndarray, shape (n,)
+        Actuator input name (``model.input_names``) to its value at each sample [RPM, rad], held
+        until the next sample (e.g. from :func:`manoeuvre`).
     x0 : array_like, shape (n_x,)
-        Initial state.
+        Initial state [m/s, rad/s, m, rad].
     noise : dict of str to float
         Standard deviation per measured state (``z``, ``theta``, ``psi``, ``u``); these become the track.
     seed : int
         Random seed of the noise.
+
+    Returns
+    -------
+    MissionLog
+        The commands as given and the noisy track of the ``noise`` states (source ``"synthetic"``).
     """
     inputs = np.zeros((len(model.input_names), len(time)))
     for name, values in actuators.items():

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import stats
 
 from ..errors import AuvsymError
@@ -81,10 +82,12 @@ class BranchFit:
 
     @property
     def half_width(self) -> float:
+        """Half the width of the 95 % confidence interval [N/RPM^2]."""
         return 0.5 * (self.ci95[1] - self.ci95[0])
 
     @property
     def confidence(self) -> str:
+        """Table confidence level from the relative half-width (:func:`confidence_from_ci`)."""
         return confidence_from_ci(self.value, self.half_width)
 
 
@@ -113,8 +116,19 @@ class ThrustFit:
     def __post_init__(self):
         object.__setattr__(self, "values", {b.key: b.value for b in self.branches})
 
-    def predict(self, rpm) -> np.ndarray:
-        """Force of the fitted law [N] at ``rpm`` (array_like [RPM])."""
+    def predict(self, rpm: ArrayLike) -> np.ndarray:
+        """Force of the fitted law at given thruster speeds.
+
+        Parameters
+        ----------
+        rpm : array_like
+            Thruster speed [RPM], any shape.
+
+        Returns
+        -------
+        ndarray, same shape as ``rpm``
+            Force [N], positive along the law's positive axis.
+        """
         n = np.asarray(rpm, dtype=float)
         out = np.zeros_like(n)
         for spec in LAWS[self.law]:
@@ -184,9 +198,15 @@ def read_thrust_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
 
     Other columns are ignored. Rows are numbered as in the file (header = row 1).
 
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file (UTF-8).
+
     Returns
     -------
     rpm, force : ndarray, shape (n,)
+        Thruster speed [RPM] and measured force [N], in file order.
 
     Raises
     ------
@@ -224,7 +244,7 @@ def read_thrust_csv(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
     return np.array(data["rpm"]), np.array(data["force"])
 
 
-def fit_thrust(rpm, force, law: str, source: str = "<memory>") -> ThrustFit:
+def fit_thrust(rpm: ArrayLike, force: ArrayLike, law: str, source: str = "<memory>") -> ThrustFit:
     """Fit one of :data:`LAWS` by linear least squares, branch by branch.
 
     Parameters
@@ -234,6 +254,7 @@ def fit_thrust(rpm, force, law: str, source: str = "<memory>") -> ThrustFit:
     force : array_like, shape (n,)
         Measured force [N], positive along the law's positive axis (+x propeller, +z VCTT, +y HCTT).
     law : {"propeller", "ctt_vertical", "ctt_horizontal"}
+        The force law (see the module docstring).
     source : str
         Data file name, written into the fitted entries.
 
@@ -283,6 +304,23 @@ def fit_thrust(rpm, force, law: str, source: str = "<memory>") -> ThrustFit:
 
 
 def fit_thrust_file(path: str | Path, law: str) -> ThrustFit:
-    """:func:`read_thrust_csv` then :func:`fit_thrust` (errors name the file)."""
+    """:func:`read_thrust_csv` then :func:`fit_thrust` (errors name the file).
+
+    Parameters
+    ----------
+    path : str or Path
+        Thrust-stand CSV with columns ``rpm`` [RPM] and ``force`` [N].
+    law : {"propeller", "ctt_vertical", "ctt_horizontal"}
+        The force law to fit.
+
+    Returns
+    -------
+    ThrustFit
+
+    Raises
+    ------
+    ThrustStandError
+        Unreadable or invalid data, or a failed fit (see :func:`read_thrust_csv`, :func:`fit_thrust`).
+    """
     rpm, force = read_thrust_csv(path)
     return fit_thrust(rpm, force, law, source=str(path))

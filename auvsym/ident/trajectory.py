@@ -19,11 +19,13 @@ from __future__ import annotations
 
 import math
 import time as _time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
 import scipy.sparse as sps
+from numpy.typing import ArrayLike
 from scipy import linalg, optimize, stats
 from tqdm import tqdm
 
@@ -55,7 +57,23 @@ _MAX_RELATIVE_STEP = 0.5
 
 
 def physics_bounds(key: str) -> tuple[float, float]:
-    """(lower, upper) bound of a coefficient from physics and the schema's sign constraints."""
+    """(lower, upper) bound of a coefficient from physics and the schema's sign constraints.
+
+    Parameters
+    ----------
+    key : str
+        Coefficient table key (e.g. ``Zww``).
+
+    Returns
+    -------
+    lower, upper : float
+        In the coefficient's SI units; ``-inf`` / ``inf`` where unbounded.
+
+    Raises
+    ------
+    KeyError
+        ``key`` is not in the coefficient schema.
+    """
     bound = schema()[key].bound
     if key in _NONPOSITIVE:
         return (-math.inf, 0.0)
@@ -76,12 +94,28 @@ class DepthError:
         return f"mean {self.mean:+.3f} m, std {self.std:.3f} m, rms {self.rms:.3f} m"
 
 
-def depth_error(model: Model, log: MissionLog, p, settle: float = 10.0) -> DepthError:
+def depth_error(model: Model, log: MissionLog, p: ArrayLike, settle: float = 10.0) -> DepthError:
     """Depth error of an open-loop prediction of ``log`` with parameters ``p`` [model units].
 
     The unmeasured initial state (heave and pitch rates, ...) is not in the log: it is estimated
     by least squares on the first ``settle`` seconds, separately for each ``p`` so that every
     parameter set gets its best start. The statistics are over the samples after that window.
+
+    Parameters
+    ----------
+    model : Model
+        From :func:`auvsym.build_model`.
+    log : MissionLog
+        The logged mission, with a depth column ``z`` [m].
+    p : array_like, shape (n_p,)
+        Parameters in ``model.param_names`` order.
+    settle : float
+        Length of the initial-state window [s].
+
+    Returns
+    -------
+    DepthError
+        Mean, standard deviation and RMS of predicted minus measured depth [m].
 
     Raises
     ------
@@ -229,7 +263,7 @@ class Identification:
         return "\n".join(lines)
 
 
-def identify(log: MissionLog, vehicle: Vehicle, params, *, dof: int | None = None, interval: float = 2.0,
+def identify(log: MissionLog, vehicle: Vehicle, params: Sequence[str], *, dof: int | None = None, interval: float = 2.0,
              noise: dict | None = None, prior: bool = True, rel_tol: float = 0.1, bounds: dict | None = None,
              model: Model | None = None, max_iter: int = 50, progress: bool = False) -> Identification:
     """Estimate ``params`` from a logged mission by multiple-shooting least squares.
