@@ -16,7 +16,18 @@ __all__ = ["compile_function", "generate_c", "CFLAGS"]
 
 
 def generate_c(function: ca.Function) -> str:
-    """The C translation unit CasADi generates for ``function`` (text, no header)."""
+    """The C translation unit CasADi generates for ``function`` (text, no header).
+
+    Parameters
+    ----------
+    function : casadi.Function
+        Any CasADi Function that supports code generation.
+
+    Returns
+    -------
+    str
+        The C source.
+    """
     generator = ca.CodeGenerator(f"{function.name()}.c", {"with_header": False})
     generator.add(function)
     return generator.dump()

@@ -43,7 +43,13 @@ class CompilerNotFound(AuvsymError):
 
 
 def cache_dir() -> Path:
-    """The cache folder: ``$AUVSYM_CACHE_DIR``, else the platform's user cache folder plus ``auvsym``."""
+    """The cache folder: ``$AUVSYM_CACHE_DIR``, else the platform's user cache folder plus ``auvsym``.
+
+    Returns
+    -------
+    Path
+        Not created here (the first build creates it).
+    """
     override = os.environ.get("AUVSYM_CACHE_DIR")
     if override:
         return Path(override).expanduser()
@@ -57,7 +63,17 @@ def cache_dir() -> Path:
 
 
 def compiler() -> str:
-    """Absolute path of the C compiler (``$CC``, default ``cc``); raises :class:`CompilerNotFound`."""
+    """Absolute path of the C compiler (``$CC``, default ``cc``).
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    CompilerNotFound
+        The compiler is not on the PATH.
+    """
     name = os.environ.get("CC", "cc")
     path = shutil.which(name)
     if path is None:
@@ -72,12 +88,38 @@ def _identity(path: str) -> str:
 
 
 def compiler_identity() -> str:
-    """Compiler path and ``--version`` output: part of every cache key."""
+    """Compiler path and ``--version`` output: part of every cache key.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    CompilerNotFound
+        The compiler is not on the PATH.
+    """
     return _identity(compiler())
 
 
 def cache_key(source: str) -> str:
-    """SHA-256 over the C source, generator version, compiler identity and flags (hex, 64 characters)."""
+    """SHA-256 over the C source, generator version, compiler identity and flags.
+
+    Parameters
+    ----------
+    source : str
+        Complete C translation unit.
+
+    Returns
+    -------
+    str
+        64 hexadecimal digits.
+
+    Raises
+    ------
+    CompilerNotFound
+        The compiler is not on the PATH.
+    """
     digest = hashlib.sha256()
     for part in (source, GENERATOR_VERSION, compiler_identity(), " ".join(CFLAGS + _LIBS)):
         digest.update(part.encode("utf-8"))
@@ -90,7 +132,20 @@ def _sha256_file(path: Path) -> str:
 
 
 def entry_is_valid(entry: Path, key: str) -> bool:
-    """True if ``entry`` has a manifest for ``key`` whose checksums match its source and library."""
+    """True if ``entry`` has a manifest for ``key`` whose checksums match its source and library.
+
+    Parameters
+    ----------
+    entry : Path
+        A cache entry folder.
+    key : str
+        The expected :func:`cache_key`.
+
+    Returns
+    -------
+    bool
+        False also for a missing or unreadable entry.
+    """
     try:
         manifest = json.loads((entry / _MANIFEST).read_text(encoding="utf-8"))
         return (manifest.get("key") == key

@@ -66,6 +66,11 @@ class MissionLog:
         log : Log
             From :func:`auvsym.read_log`.
 
+        Returns
+        -------
+        MissionLog
+            In model units (SI, rad, RPM) on the log's time grid.
+
         Raises
         ------
         LogError
@@ -93,7 +98,23 @@ class MissionLog:
         return cls(time, actuators, track, source=log.path)
 
     def slice(self, start: float, stop: float) -> MissionLog:
-        """The samples with ``start <= time <= stop`` [s] (a new log)."""
+        """The samples with ``start <= time <= stop`` [s] (a new log).
+
+        Parameters
+        ----------
+        start, stop : float
+            Time window [s], on the log's clock, both ends included.
+
+        Returns
+        -------
+        MissionLog
+            The kept samples; its source names the window.
+
+        Raises
+        ------
+        LogError
+            Fewer than 2 samples in the window.
+        """
         keep = (self.time >= start) & (self.time <= stop)
         if keep.sum() < 2:
             raise LogError(f"{self.source}: fewer than 2 samples between t = {start:g} s and {stop:g} s")
@@ -108,6 +129,12 @@ class MissionLog:
         Parameters
         ----------
         path : str or Path
+            The CSV file to write (atomically).
+
+        Returns
+        -------
+        Path
+            The file written.
         """
         columns = {column: channel_user(column, self.actuators[rows[0]])
                    for column, rows in ACTUATOR_OF_COMMAND.items() if len(rows) == 1 and rows[0] in self.actuators}

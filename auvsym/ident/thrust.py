@@ -142,7 +142,13 @@ class ThrustFit:
         return self.force - self.predict(self.rpm)
 
     def entries(self) -> list[FittedEntry]:
-        """The fitted coefficients as table entries (source = data file, confidence from the CI)."""
+        """The fitted coefficients as table entries (source = data file, confidence from the CI).
+
+        Returns
+        -------
+        list of FittedEntry
+            One per branch, value [N/RPM^2].
+        """
         out = []
         for b in self.branches:
             note = (f"95% CI [{b.ci95[0]:.4g}, {b.ci95[1]:.4g}] N/RPM^2 (t, {b.points - 1} dof); "
@@ -152,7 +158,13 @@ class ThrustFit:
         return out
 
     def summary(self) -> str:
-        """A short text table of the estimates."""
+        """A short text table of the estimates.
+
+        Returns
+        -------
+        str
+            The law and data file, then one line per branch (estimate, CI, residual, confidence).
+        """
         lines = [f"law {self.law} from {self.source} ({len(self.rpm)} rows)"]
         for b in self.branches:
             lines.append(f"  {b.key:7s} = {b.value:.5g} N/RPM^2  +- {b.half_width:.3g} (95% CI)  "
@@ -160,7 +172,18 @@ class ThrustFit:
         return "\n".join(lines)
 
     def plot(self, path: str | Path) -> Path:
-        """Save a data-vs-fit plot with residuals (PNG or any Matplotlib format) and return its path."""
+        """Save a data-vs-fit plot with residuals.
+
+        Parameters
+        ----------
+        path : str or Path
+            Image file; the suffix picks the format (PNG or any Matplotlib format).
+
+        Returns
+        -------
+        Path
+            The file written.
+        """
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt

@@ -217,13 +217,26 @@ class Identification:
     source: str = "<memory>"
 
     def fitted_vehicle(self) -> Vehicle:
-        """The model's vehicle with the identifiable coefficients replaced."""
+        """The model's vehicle with the identifiable coefficients replaced.
+
+        Returns
+        -------
+        Vehicle
+            A variant (:meth:`Vehicle.with_overrides`) whose fitted entries carry their source,
+            confidence and confidence interval.
+        """
         return self.model.vehicle.with_overrides(**{e.key: {"value": e.value, "source": e.source,
                                                             "confidence": e.confidence, "note": e.note}
                                                     for e in self.entries()})
 
     def entries(self) -> list[FittedEntry]:
-        """Identifiable coefficients as table entries (unidentifiable ones keep their table value)."""
+        """Identifiable coefficients as table entries (unidentifiable ones keep their table value).
+
+        Returns
+        -------
+        list of FittedEntry
+            One per identifiable coefficient, in ``names`` order, value in SI units.
+        """
         out = []
         for i, key in enumerate(self.names):
             if not self.identifiable[i]:
@@ -237,7 +250,13 @@ class Identification:
         return out
 
     def report(self) -> str:
-        """Estimates, confidence intervals and the identifiability verdict as text."""
+        """Estimates, confidence intervals and the identifiability verdict as text.
+
+        Returns
+        -------
+        str
+            A header line, then one line per fitted coefficient (table value, fit, 95 % CI, verdict).
+        """
         lines = [f"identified {len(self.names)} coefficients from {self.source} "
                  f"({'converged' if self.success else 'NOT converged'}, {self.iterations} iterations, "
                  f"{self.solve_seconds:.2f} s)",

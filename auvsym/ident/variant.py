@@ -38,6 +38,19 @@ def confidence_from_ci(value: float, half_width: float) -> str:
     """Table confidence of an estimate from its 95 % confidence half-width.
 
     ``half_width / |value|`` at most 5 % gives "high", 20 % "medium", 50 % "low", else "placeholder".
+
+    Parameters
+    ----------
+    value : float
+        The estimate (any units).
+    half_width : float
+        Half the width of its 95 % confidence interval (same units as ``value``).
+
+    Returns
+    -------
+    str
+        ``"high"``, ``"medium"``, ``"low"`` or ``"placeholder"`` (also for a zero value or an
+        infinite or NaN half-width).
     """
     if value == 0 or not math.isfinite(half_width):
         return "placeholder"
