@@ -26,11 +26,11 @@ __all__ = ["model_functions", "rk4", "FUNCTION_NAMES"]
 #: The functions of every generated library, in generation order (C names are ``{prefix}_{name}``).
 FUNCTION_NAMES = ("ode", "jacobians", "step", "rk4_constants", "rk4_step")
 
-#: A state: CasADi SX or MX expression, or a numpy array.
-T = TypeVar("T")
+# A state: CasADi SX or MX expression, or a numpy array (rk4 returns the type it is given).
+_State = TypeVar("_State")
 
 
-def rk4(f: Callable[[T], T], x: T, h: float | T) -> T:
+def rk4(f: Callable[[_State], _State], x: _State, h: float | _State) -> _State:
     """One classical Runge-Kutta step of length ``h`` [s] of ``x_dot = f(x)`` (inputs held by ``f``).
 
     The one RK4 formula of the project: simulation, trim checks, identification and code generation
