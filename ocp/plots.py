@@ -10,7 +10,7 @@ import numpy as np
 
 from auvsym.io import atomic_write_bytes, atomic_write_text
 
-__all__ = ["trajectory_table", "write_csv", "write_plots"]
+__all__ = ["trajectory_table", "write_csv", "write_plots", "write_capture_map"]
 
 
 def trajectory_table(problem, solution) -> tuple[list[str], np.ndarray]:
@@ -156,3 +156,54 @@ def write_plots(folder, problem, solution, closed_loop=None) -> list[Path]:
     _save(fig, written[-1])
     plt.close(fig)
     return written
+
+
+def write_capture_map(path, result, bins: tuple[int, int] = (6, 4)) -> Path:
+    """Capture-probability map of a study over initial bearing (from the dock axis) and range.
+
+    Each cell of a ``bins = (bearing bins, range bins)`` grid is coloured by its captured fraction and
+    labelled ``captured/runs``; the runs are drawn on top (dots captured, crosses missed, open squares
+    where the solver did not converge).
+
+    Parameters
+    ----------
+    path : str or Path
+        PNG file to write (atomically).
+    result : ocp.study.StudyResult
+    bins : tuple of int
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cases = result.cases
+    bearing = np.degrees([c["bearing"] for c in cases])
+    ranges = np.array([c["range"] for c in cases])
+    captured = np.array([bool(c["captured"]) for c in cases])
+    converged = np.array([bool(c["converged"]) for c in cases])
+    span = max(float(np.max(np.abs(bearing))), 1e-3)
+    b_edges = np.linspace(-span, span, bins[0] + 1)
+    r_edges = np.linspace(float(ranges.min()), float(ranges.max()) + 1e-9, bins[1] + 1)
+    runs, _, _ = np.histogram2d(bearing, ranges, [b_edges, r_edges])
+    hits, _, _ = np.histogram2d(bearing[captured], ranges[captured], [b_edges, r_edges])
+    fraction = np.where(runs > 0, hits / np.maximum(runs, 1), np.nan)
+    fig, ax = plt.subplots(figsize=(8, 5))
+    mesh = ax.pcolormesh(b_edges, r_edges, fraction.T, cmap="RdYlGn", vmin=0.0, vmax=1.0, shading="flat")
+    fig.colorbar(mesh, ax=ax, label="capture probability")
+    for i in range(bins[0]):
+        for j in range(bins[1]):
+            if runs[i, j]:
+                ax.text(0.5 * (b_edges[i] + b_edges[i + 1]), 0.5 * (r_edges[j] + r_edges[j + 1]),
+                        f"{int(hits[i, j])}/{int(runs[i, j])}", ha="center", va="center", fontsize=9)
+    ax.plot(bearing[captured], ranges[captured], "k.", markersize=4, label="captured")
+    ax.plot(bearing[~captured & converged], ranges[~captured & converged], "kx", label="missed")
+    ax.plot(bearing[~converged], ranges[~converged], "ks", markerfacecolor="none", label="solver failed")
+    ax.set_xlabel("initial bearing from the dock axis [deg]")
+    ax.set_ylabel("initial range [m]")
+    ax.set_title(f"{result.scenario}: captured {int(captured.sum())}/{len(cases)} runs")
+    ax.legend(fontsize=8, loc="upper right")
+    path = Path(path)
+    _save(fig, path)
+    plt.close(fig)
+    return path

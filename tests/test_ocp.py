@@ -182,3 +182,14 @@ def test_cli_dock_study_writes_results(tmp_path, capsys):
     assert "capture probability" in capsys.readouterr().out
     rows = out.read_text().splitlines()
     assert len(rows) == 2 and rows[0].startswith("index,range,bearing")
+    assert (tmp_path / "study_map.png").read_bytes().startswith(b"\x89PNG")
+
+
+def test_cli_dock_study_without_out_writes_default_csv(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert auvsym.cli.main(["dock-study", "vertical_plane", "--runs", "1", "--seed", "3"]) == 0
+    out = capsys.readouterr().out
+    csv = tmp_path / "dock_study.csv"
+    assert str(csv) in out
+    assert csv.read_text().splitlines()[0].startswith("index,range,bearing")
+    assert (tmp_path / "dock_study_map.png").stat().st_size > 0

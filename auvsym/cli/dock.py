@@ -22,7 +22,11 @@ def register(sub) -> None:
     study.add_argument("--seed", type=int, default=0)
     study.add_argument("--workers", type=int, default=1, help="local worker processes")
     study.add_argument("--dask", metavar="ADDRESS", default=None, help="dask.distributed scheduler address")
-    study.add_argument("--out", metavar="FILE", default=None, help="per-run results CSV")
+    study.add_argument("--out", metavar="FILE", default="dock_study.csv",
+                       help="per-run results CSV (default: dock_study.csv in the current folder)")
+    study.add_argument("--map", metavar="FILE", default=None,
+                       help="capture-probability map over initial bearing and range "
+                            "(default: next to the CSV, <stem>_map.png)")
     study.set_defaults(run=_study)
 
 
@@ -62,9 +66,14 @@ def _study(args) -> int:
     result = run_study(scenario, runs=args.runs, seed=args.seed, workers=args.workers, dask_address=args.dask,
                        progress=True)
     print(result.summary())
-    if args.out:
-        result.write_csv(args.out)
-        print(f"wrote {args.out}")
+    from pathlib import Path
+
+    from ocp.plots import write_capture_map
+
+    csv = Path(args.out)
+    result.write_csv(csv)
+    figure = write_capture_map(Path(args.map) if args.map else csv.with_name(f"{csv.stem}_map.png"), result)
+    print(f"wrote {csv.resolve()} (one row per run) and {figure.resolve()} (capture map)")
     return 0
 
 
