@@ -24,10 +24,12 @@ from auvsym.io import atomic_write_text
 
 from .problem import DockingProblem
 from .scenario import Scenario
-from .solve import InfeasibleError, Solver
+from .guess import autopilot_guess
+from .solve import Solver
 from .verify import make_plant, track_tvlqr
 
-__all__ = ["StudyOptions", "StudyResult", "sample_cases", "run_case", "run_study", "wilson_interval"]
+__all__ = ["StudyOptions", "StudyResult", "sample_cases", "plan_case", "horizon_intervals", "run_case", "run_study",
+           "wilson_interval"]
 
 #: Perturbation half-width by confidence level (fraction of the value).
 PERTURBATION = {"high": 0.05, "medium": 0.10, "low": 0.15, "placeholder": 0.20}
@@ -78,22 +80,64 @@ def _perturbed_params(problem: DockingProblem, seed: int, enabled: bool) -> np.n
     return params
 
 
+#: Target interval length [s] of a study case: the horizon gets more intervals for longer approaches
+#: (measured on D5 cases of 55-60 m: N = 50, h = 1.5 s, failed after 500 iterations; N = 100 solved in 40-100).
+INTERVAL = 0.75
+_INTERVAL_STEP = 25  # N is rounded up to a multiple of this, so a worker builds only a few problems
 _CACHE: dict = {}
 
 
-def _problem(scenario: Scenario) -> tuple[DockingProblem, Solver]:
-    key = repr(sorted(vars(scenario).items()))  # one problem per worker and scenario (dicts are unhashable)
+def _problem(scenario: Scenario, intervals: int | None = None) -> tuple[DockingProblem, Solver]:
+    """The problem and solver of ``scenario`` with ``intervals`` (default: the scenario's), built once per
+    worker (dicts are unhashable, hence the repr key)."""
+    intervals = intervals or scenario.discretisation["intervals"]
+    key = (repr(sorted(vars(scenario).items())), intervals)
     if key not in _CACHE:
-        problem = DockingProblem(scenario)
-        _CACHE.clear()
+        if not any(k[0] == key[0] for k in _CACHE):
+            _CACHE.clear()
+        problem = DockingProblem(scenario, intervals=intervals)
         _CACHE[key] = (problem, Solver(problem))
     return _CACHE[key]
+
+
+def horizon_intervals(scenario: Scenario, duration: float) -> int:
+    """Intervals for a plan of about ``duration`` s: at least the scenario's, about :data:`INTERVAL` s each,
+    rounded up to a multiple of 25."""
+    wanted = math.ceil(duration / INTERVAL / _INTERVAL_STEP) * _INTERVAL_STEP
+    return int(max(scenario.discretisation["intervals"], wanted))
+
+
+def plan_case(scenario: Scenario, x0: np.ndarray, current: np.ndarray):
+    """Solve one case robustly: the horizon sized by the autopilot guess's duration and, if IPOPT fails,
+    one retry with 50 more intervals from a fresh guess on that grid.
+
+    Returns
+    -------
+    problem : DockingProblem
+        The problem (horizon) of the last attempt.
+    solution : Solution
+        Its solution (``success`` False if every attempt failed).
+    attempts : int
+    solve_time : float
+        Solver wall time summed over the attempts [s].
+    """
+    problem, _ = _problem(scenario)
+    duration = problem.layout.split(autopilot_guess(problem, x0, current))[1]
+    intervals = horizon_intervals(scenario, duration)
+    solve_time = 0.0
+    for attempt, n in enumerate((intervals, intervals + 2 * _INTERVAL_STEP), start=1):
+        problem, solver = _problem(scenario, n)
+        solution = solver.solve(x0=x0, current=current, check=False)
+        solve_time += solution.solve_time
+        if solution.success:
+            break
+    return problem, solution, attempt, solve_time
 
 
 def run_case(scenario: Scenario, case: dict, options: StudyOptions = StudyOptions()) -> dict:
     """Plan and fly one case; returns the case's factors with the outcome (``converged``, ``captured``,
     ``radial`` [m], ``heading_error`` [rad], ``entry_speed`` [m/s], ``solve_time`` [s], ``iterations``)."""
-    problem, solver = _problem(scenario)
+    problem, _ = _problem(scenario)
     dyn, dock = problem.dyn, scenario.dock
     x0 = problem.initial_state()
     along, lateral = -case["range"] * math.cos(case["bearing"]), case["range"] * math.sin(case["bearing"])
@@ -110,16 +154,16 @@ def run_case(scenario: Scenario, case: dict, options: StudyOptions = StudyOption
            "current_y": options.current_speed * math.sin(direction), "current_z": 0.0}
     current = np.array([ned[n] for n in problem.model.current_names])
     result = dict(case)
-    try:
-        solution = solver.solve(x0=x0, current=current)
-    except InfeasibleError as exc:
+    problem, solution, attempts, solve_time = plan_case(scenario, x0, current)
+    result.update(intervals=problem.N, attempts=attempts)
+    if not solution.success:
         result.update(converged=False, captured=False, radial=math.nan, heading_error=math.nan,
-                      entry_speed=math.nan, solve_time=exc.solution.solve_time, iterations=exc.solution.iterations)
+                      entry_speed=math.nan, solve_time=solve_time, iterations=solution.iterations)
         return result
     plant = make_plant(problem, _perturbed_params(problem, case["perturbation_seed"], options.perturb), current)
     outcome = track_tvlqr(problem, solution, plant)
     result.update(converged=True, captured=outcome.captured, radial=outcome.radial if outcome.reached else math.nan,
-                  heading_error=outcome.heading, entry_speed=outcome.speed, solve_time=solution.solve_time,
+                  heading_error=outcome.heading, entry_speed=outcome.speed, solve_time=solve_time,
                   iterations=solution.iterations)
     return result
 
