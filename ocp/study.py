@@ -3,9 +3,12 @@
 Each case draws, from one seeded generator, a start (range, bearing from the dock axis, heading
 offset, depth offset, speed), an ocean current (fixed speed, random horizontal direction) and a
 plant whose coefficients are perturbed (uniformly, by a fraction set by each coefficient's
-confidence in the vehicle table). The plan is solved on the nominal model with the current known;
-the trajectory is flown by TVLQR on the perturbed plant. Captured = inside the mouth, heading error
-and entry speed within tolerance (see :class:`ocp.verify.DockingOutcome`).
+confidence in the vehicle table). The plan is solved on the nominal model with the current known,
+on a horizon sized by the approach's duration (:func:`plan_case`, with one retry on more intervals);
+the trajectory is flown by TVLQR on the perturbed plant, and a run that strays from the plan by more
+than ``StudyOptions.replan_deviation`` is flown by the receding-horizon MPC instead (both outcomes are
+kept). Captured = inside the mouth, heading error and entry speed within tolerance (see
+:class:`ocp.verify.DockingOutcome`).
 
 Cases run in local worker processes (each builds the problem once) or, with a scheduler address,
 on a ``dask.distributed`` cluster (optional extra ``auvsym[dask]``).
@@ -26,7 +29,7 @@ from .problem import DockingProblem
 from .scenario import Scenario
 from .guess import autopilot_guess
 from .solve import Solver
-from .verify import make_plant, track_tvlqr
+from .verify import _FEEDBACK_PER_INTERVAL, make_plant, run_mpc, track_tvlqr
 
 __all__ = ["StudyOptions", "StudyResult", "sample_cases", "plan_case", "horizon_intervals", "run_case", "run_study",
            "wilson_interval"]
@@ -49,6 +52,10 @@ class StudyOptions:
     speed: tuple[float, float] = (0.5, 2.0)
     current_speed: float = 0.2
     perturb: bool = True
+    #: the plan is flown by TVLQR; a run that strays more than this [m] from the plan is flown again
+    #: by the receding-horizon MPC (re-planning every ``mpc_period`` s) and that outcome counts
+    replan_deviation: float = 1.0
+    mpc_period: float = 2.0
 
 
 def sample_cases(scenario: Scenario, runs: int, seed: int = 0, options: StudyOptions = StudyOptions()):
@@ -136,7 +143,9 @@ def plan_case(scenario: Scenario, x0: np.ndarray, current: np.ndarray):
 
 def run_case(scenario: Scenario, case: dict, options: StudyOptions = StudyOptions()) -> dict:
     """Plan and fly one case; returns the case's factors with the outcome (``converged``, ``captured``,
-    ``radial`` [m], ``heading_error`` [rad], ``entry_speed`` [m/s], ``solve_time`` [s], ``iterations``)."""
+    ``radial`` [m], ``heading_error`` [rad], ``entry_speed`` [m/s], ``solve_time`` [s] summed over the
+    attempts, ``iterations``, ``intervals``, ``attempts``, ``tvlqr_captured``, ``deviation`` [m] of the
+    TVLQR run from the plan, ``controller``: "tvlqr", "mpc" (re-planned) or "none")."""
     problem, _ = _problem(scenario)
     dyn, dock = problem.dyn, scenario.dock
     x0 = problem.initial_state()
@@ -158,14 +167,31 @@ def run_case(scenario: Scenario, case: dict, options: StudyOptions = StudyOption
     result.update(intervals=problem.N, attempts=attempts)
     if not solution.success:
         result.update(converged=False, captured=False, radial=math.nan, heading_error=math.nan,
-                      entry_speed=math.nan, solve_time=solve_time, iterations=solution.iterations)
+                      entry_speed=math.nan, solve_time=solve_time, iterations=solution.iterations,
+                      tvlqr_captured=False, deviation=math.nan, controller="none")
         return result
     plant = make_plant(problem, _perturbed_params(problem, case["perturbation_seed"], options.perturb), current)
     outcome = track_tvlqr(problem, solution, plant)
+    deviation = tracking_deviation(problem, solution, outcome)
+    tvlqr_captured, controller = outcome.captured, "tvlqr"
+    if deviation > options.replan_deviation:
+        outcome = run_mpc(problem, solution, plant, period=options.mpc_period)[0]
+        controller = "mpc"
     result.update(converged=True, captured=outcome.captured, radial=outcome.radial if outcome.reached else math.nan,
                   heading_error=outcome.heading, entry_speed=outcome.speed, solve_time=solve_time,
-                  iterations=solution.iterations)
+                  iterations=solution.iterations, tvlqr_captured=tvlqr_captured, deviation=deviation,
+                  controller=controller)
     return result
+
+
+def tracking_deviation(problem: DockingProblem, solution, outcome) -> float:
+    """Largest horizontal-and-vertical distance [m] between the flown path and the plan at the plan's nodes
+    (the closed-loop run samples ``_FEEDBACK_PER_INTERVAL`` steps per interval, so node k is row k * M)."""
+    rows = np.arange(problem.N + 1) * _FEEDBACK_PER_INTERVAL
+    rows = rows[rows < len(outcome.X)]
+    position = [problem.index(n) for n in ("x", "y", "z") if n in problem.dyn.state_names]
+    gap = outcome.X[rows][:, position] - solution.X[:len(rows)][:, position]
+    return float(np.max(np.linalg.norm(gap, axis=1)))
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -213,6 +239,11 @@ class StudyResult:
         lines = [f"{self.scenario}: {n} runs, solver converged in {converged}/{n}",
                  f"capture probability {captured / n:.3f} (95 % CI {low:.3f} - {high:.3f})",
                  f"solve time median {np.median(times):.3f} s, 95th percentile {np.percentile(times, 95):.3f} s"]
+        if "controller" in self.cases[0]:
+            replanned = sum(c["controller"] == "mpc" for c in self.cases)
+            tvlqr = sum(c["tvlqr_captured"] for c in self.cases)
+            lines.insert(2, f"closed loop: TVLQR alone captured {tvlqr}/{n}; {replanned} runs strayed from the plan "
+                            f"and were flown by MPC re-planning")
         factors = self.miss_factors()
         if factors:
             lines.append("misses vs captures (standardised mean difference): "
