@@ -1,13 +1,18 @@
-"""Docking OCP benchmarks (issue 6, D1-D4): cold and warm solve times, iterations, closed-loop errors.
+"""Docking OCP benchmarks (issue 6, D1-D5): cold and warm solve times, iterations, closed-loop errors,
+the Hessian choice, and the seeded Monte-Carlo capture study.
 
 Each problem is solved by the tuned path (autopilot guess, IPOPT/FATROP options of ocp.solve) and by a
 baseline measured in the same run (IPOPT with default options from a straight-line guess); times are
-printed with their ratio. Run: ``PYTHONPATH=. python benchmarks/bench_ocp.py [D1 D2 ...]``.
+printed with their ratio. "H" compares IPOPT's exact Hessian with its limited-memory (L-BFGS)
+approximation on D2 in the same run. "D5" runs the seeded study (``D5_RUNS`` runs, default 40, on
+``D5_WORKERS`` processes, default 2) and writes ``dock_study_bench.csv`` and its capture map.
+Run: ``PYTHONPATH=. python benchmarks/bench_ocp.py [D1 D2 H D5 ...]``.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import sys
 import time
 
@@ -63,6 +68,30 @@ def run(name, scenario, solver="ipopt"):
     return problem, sol
 
 
+def hessian_comparison():
+    """Exact Hessian (the default) vs IPOPT's limited-memory quasi-Newton Hessian on the bundled default."""
+    problem = ocp.DockingProblem(ocp.load_scenario("default"))
+    exact = ocp.Solver(problem).solve(check=False)
+    limited = ocp.Solver(problem, options={"ipopt.hessian_approximation": "limited-memory"}).solve(check=False)
+    print(f"H  exact Hessian: {exact.status}, {exact.solve_time:.2f} s / {exact.iterations} it, cost {exact.cost:.4f}; "
+          f"limited-memory: {limited.status}, {limited.solve_time:.2f} s / {limited.iterations} it, cost "
+          f"{limited.cost:.4f} -> {exact.solve_time / limited.solve_time:.2f}x the exact-Hessian speed")
+
+
+def capture_study():
+    """D5: the seeded Monte-Carlo study on the bundled default scenario."""
+    from ocp.plots import write_capture_map
+    from ocp.study import run_study
+
+    runs, workers = int(os.environ.get("D5_RUNS", 40)), int(os.environ.get("D5_WORKERS", 2))
+    start = time.perf_counter()
+    result = run_study(ocp.load_scenario("default"), runs=runs, seed=0, workers=workers)
+    print(f"D5 Monte-Carlo, seed 0, {workers} workers, wall {time.perf_counter() - start:.0f} s")
+    print(result.summary())
+    result.write_csv("dock_study_bench.csv")
+    print(f"wrote dock_study_bench.csv and {write_capture_map('dock_study_bench_map.png', result)}")
+
+
 def main(selected):
     for name, scenario in problems():
         if selected and not any(name.startswith(s) for s in selected):
@@ -82,6 +111,10 @@ def main(selected):
                           f"MPC {mpc.radial * 100:5.1f} "
                           f"cm, {math.degrees(mpc.heading):+5.2f} deg ({'captured' if mpc.captured else 'missed'}), "
                           f"{len(times)} re-solves, median {np.median(times):.3f} s / {int(np.median(its))} it")
+    if not selected or "H" in selected:
+        hessian_comparison()
+    if not selected or "D5" in selected:
+        capture_study()
 
 
 if __name__ == "__main__":

@@ -25,9 +25,9 @@ import numpy as np
 
 from auvsym.io import atomic_write_text
 
+from .guess import autopilot_guess
 from .problem import DockingProblem
 from .scenario import Scenario
-from .guess import autopilot_guess
 from .solve import Solver
 from .verify import _FEEDBACK_PER_INTERVAL, make_plant, run_mpc, track_tvlqr
 
@@ -91,32 +91,37 @@ def _perturbed_params(problem: DockingProblem, seed: int, enabled: bool) -> np.n
 #: (measured on D5 cases of 55-60 m: N = 50, h = 1.5 s, failed after 500 iterations; N = 100 solved in 40-100).
 INTERVAL = 0.75
 _INTERVAL_STEP = 25  # N is rounded up to a multiple of this, so a worker builds only a few problems
+_MAX_INTERVALS = 100  # an autopilot guess that circles for minutes must not ask for hundreds of intervals
+#: the retry: a larger initial barrier parameter lets IPOPT move further from a poor guess (measured on
+#: two D5 cases that failed after 500 iterations with the default 1e-2: solved in 337-409)
+_RETRY_OPTIONS = {"ipopt.mu_init": 0.1}
 _CACHE: dict = {}
 
 
-def _problem(scenario: Scenario, intervals: int | None = None) -> tuple[DockingProblem, Solver]:
+def _problem(scenario: Scenario, intervals: int | None = None, retry: bool = False) -> tuple[DockingProblem, Solver]:
     """The problem and solver of ``scenario`` with ``intervals`` (default: the scenario's), built once per
-    worker (dicts are unhashable, hence the repr key)."""
+    worker (dicts are unhashable, hence the repr key); ``retry`` gives the solver :data:`_RETRY_OPTIONS`."""
     intervals = intervals or scenario.discretisation["intervals"]
-    key = (repr(sorted(vars(scenario).items())), intervals)
+    key = (repr(sorted(vars(scenario).items())), intervals, retry)
     if key not in _CACHE:
         if not any(k[0] == key[0] for k in _CACHE):
             _CACHE.clear()
-        problem = DockingProblem(scenario, intervals=intervals)
-        _CACHE[key] = (problem, Solver(problem))
+        same = [v[0] for k, v in _CACHE.items() if k[:2] == key[:2]]
+        problem = same[0] if same else DockingProblem(scenario, intervals=intervals)
+        _CACHE[key] = (problem, Solver(problem, options=_RETRY_OPTIONS if retry else None))
     return _CACHE[key]
 
 
 def horizon_intervals(scenario: Scenario, duration: float) -> int:
     """Intervals for a plan of about ``duration`` s: at least the scenario's, about :data:`INTERVAL` s each,
-    rounded up to a multiple of 25."""
-    wanted = math.ceil(duration / INTERVAL / _INTERVAL_STEP) * _INTERVAL_STEP
+    rounded up to a multiple of 25, at most 100 (or the scenario's)."""
+    wanted = min(math.ceil(duration / INTERVAL / _INTERVAL_STEP) * _INTERVAL_STEP, _MAX_INTERVALS)
     return int(max(scenario.discretisation["intervals"], wanted))
 
 
 def plan_case(scenario: Scenario, x0: np.ndarray, current: np.ndarray):
-    """Solve one case robustly: the horizon sized by the autopilot guess's duration and, if IPOPT fails,
-    one retry with 50 more intervals from a fresh guess on that grid.
+    """Solve one case robustly: the horizon sized by the autopilot guess's duration (at most 100 intervals)
+    and, if IPOPT fails, one retry with 50 more intervals and ``mu_init = 0.1`` from a fresh guess.
 
     Returns
     -------
@@ -131,14 +136,15 @@ def plan_case(scenario: Scenario, x0: np.ndarray, current: np.ndarray):
     problem, _ = _problem(scenario)
     duration = problem.layout.split(autopilot_guess(problem, x0, current))[1]
     intervals = horizon_intervals(scenario, duration)
-    solve_time = 0.0
-    for attempt, n in enumerate((intervals, intervals + 2 * _INTERVAL_STEP), start=1):
-        problem, solver = _problem(scenario, n)
+    solve_time, attempts = 0.0, 0
+    for n, retry in ((intervals, False), (intervals + 2 * _INTERVAL_STEP, True)):
+        problem, solver = _problem(scenario, n, retry)
         solution = solver.solve(x0=x0, current=current, check=False)
         solve_time += solution.solve_time
+        attempts += 1
         if solution.success:
             break
-    return problem, solution, attempt, solve_time
+    return problem, solution, attempts, solve_time
 
 
 def run_case(scenario: Scenario, case: dict, options: StudyOptions = StudyOptions()) -> dict:
