@@ -198,8 +198,8 @@ def test_cli_dock_study_without_out_writes_default_csv(tmp_path, monkeypatch, ca
 def test_study_horizon_grows_with_the_approach_duration(small):
     from ocp.study import INTERVAL, horizon_intervals
 
-    base = small.discretisation["intervals"]
-    assert horizon_intervals(small, 1.0) == base  # never fewer intervals than the scenario asks for
+    fifty = small.with_changes(discretisation={"intervals": 50})
+    assert horizon_intervals(fifty, 1.0) == 50  # never fewer intervals than the scenario asks for
     assert horizon_intervals(small, 1000.0) == 100  # a guess that circles for minutes is capped
     long = horizon_intervals(small, 60.0)
     assert long % 25 == 0 and 60.0 / long <= INTERVAL < 60.0 / (long - 25)
