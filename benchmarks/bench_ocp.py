@@ -16,6 +16,7 @@ import os
 import sys
 import time
 
+import casadi as ca
 import numpy as np
 
 import ocp
@@ -68,14 +69,27 @@ def run(name, scenario, solver="ipopt"):
     return problem, sol
 
 
+def _objective_hessian(problem):
+    """A Gauss-Newton-like Lagrangian Hessian: the objective's curvature only (constraint curvature dropped)."""
+    nlp = problem.nlp
+    lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", nlp["g"].numel())
+    hessian = ca.triu(lam_f * ca.hessian(nlp["f"], nlp["x"])[0])
+    return ca.Function("nlp_hess_l", [nlp["x"], nlp["p"], lam_f, lam_g], [hessian], ["x", "p", "lam_f", "lam_g"],
+                       ["triu_hess_gamma_x_x"])
+
+
 def hessian_comparison():
-    """Exact Hessian (the default) vs IPOPT's limited-memory quasi-Newton Hessian on the bundled default."""
+    """Exact Hessian (the default) vs IPOPT's limited-memory quasi-Newton Hessian and vs the objective-only
+    (Gauss-Newton-like) Hessian, on the bundled default scenario."""
     problem = ocp.DockingProblem(ocp.load_scenario("default"))
     exact = ocp.Solver(problem).solve(check=False)
-    limited = ocp.Solver(problem, options={"ipopt.hessian_approximation": "limited-memory"}).solve(check=False)
-    print(f"H  exact Hessian: {exact.status}, {exact.solve_time:.2f} s / {exact.iterations} it, cost {exact.cost:.4f}; "
-          f"limited-memory: {limited.status}, {limited.solve_time:.2f} s / {limited.iterations} it, cost "
-          f"{limited.cost:.4f} -> {exact.solve_time / limited.solve_time:.2f}x the exact-Hessian speed")
+    print(f"H  exact Hessian: {exact.status}, {exact.solve_time:.2f} s / {exact.iterations} it, cost {exact.cost:.4f}")
+    for label, options in (("limited-memory", {"ipopt.hessian_approximation": "limited-memory"}),
+                           ("objective-only (Gauss-Newton-like)", {"hess_lag": _objective_hessian(problem)})):
+        other = ocp.Solver(problem, options=options).solve(check=False)
+        print(f"   {label}: {other.status}, {other.solve_time:.2f} s / {other.iterations} it, cost {other.cost:.4f}, "
+              f"max violation {other.max_violation:.1e} -> {exact.solve_time / other.solve_time:.2f}x "
+              "the exact-Hessian speed")
 
 
 def capture_study():
