@@ -1,16 +1,22 @@
-"""Docking OCP benchmarks (issue 6, D1-D4): cold and warm solve times, iterations, closed-loop errors.
+"""Docking OCP benchmarks (issue 6, D1-D5): cold and warm solve times, iterations, closed-loop errors,
+the Hessian choice, and the seeded Monte-Carlo capture study.
 
 Each problem is solved by the tuned path (autopilot guess, IPOPT/FATROP options of ocp.solve) and by a
 baseline measured in the same run (IPOPT with default options from a straight-line guess); times are
-printed with their ratio. Run: ``PYTHONPATH=. python benchmarks/bench_ocp.py [D1 D2 ...]``.
+printed with their ratio. "H" compares IPOPT's exact Hessian with its limited-memory (L-BFGS)
+approximation on D2 in the same run. "D5" runs the seeded study (``D5_RUNS`` runs, default 40, on
+``D5_WORKERS`` processes, default 2) and writes ``dock_study_bench.csv`` and its capture map.
+Run: ``PYTHONPATH=. python benchmarks/bench_ocp.py [D1 D2 H D5 ...]``.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import sys
 import time
 
+import casadi as ca
 import numpy as np
 
 import ocp
@@ -63,6 +69,43 @@ def run(name, scenario, solver="ipopt"):
     return problem, sol
 
 
+def _objective_hessian(problem):
+    """A Gauss-Newton-like Lagrangian Hessian: the objective's curvature only (constraint curvature dropped)."""
+    nlp = problem.nlp
+    lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", nlp["g"].numel())
+    hessian = ca.triu(lam_f * ca.hessian(nlp["f"], nlp["x"])[0])
+    return ca.Function("nlp_hess_l", [nlp["x"], nlp["p"], lam_f, lam_g], [hessian], ["x", "p", "lam_f", "lam_g"],
+                       ["triu_hess_gamma_x_x"])
+
+
+def hessian_comparison():
+    """Exact Hessian (the default) vs IPOPT's limited-memory quasi-Newton Hessian and vs the objective-only
+    (Gauss-Newton-like) Hessian, on the bundled default scenario."""
+    problem = ocp.DockingProblem(ocp.load_scenario("default"))
+    exact = ocp.Solver(problem).solve(check=False)
+    print(f"H  exact Hessian: {exact.status}, {exact.solve_time:.2f} s / {exact.iterations} it, cost {exact.cost:.4f}")
+    for label, options in (("limited-memory", {"ipopt.hessian_approximation": "limited-memory"}),
+                           ("objective-only (Gauss-Newton-like)", {"hess_lag": _objective_hessian(problem)})):
+        other = ocp.Solver(problem, options=options).solve(check=False)
+        print(f"   {label}: {other.status}, {other.solve_time:.2f} s / {other.iterations} it, cost {other.cost:.4f}, "
+              f"max violation {other.max_violation:.1e} -> {exact.solve_time / other.solve_time:.2f}x "
+              "the exact-Hessian speed")
+
+
+def capture_study():
+    """D5: the seeded Monte-Carlo study on the bundled default scenario."""
+    from ocp.plots import write_capture_map
+    from ocp.study import run_study
+
+    runs, workers = int(os.environ.get("D5_RUNS", 40)), int(os.environ.get("D5_WORKERS", 2))
+    start = time.perf_counter()
+    result = run_study(ocp.load_scenario("default"), runs=runs, seed=0, workers=workers)
+    print(f"D5 Monte-Carlo, seed 0, {workers} workers, wall {time.perf_counter() - start:.0f} s")
+    print(result.summary())
+    result.write_csv("dock_study_bench.csv")
+    print(f"wrote dock_study_bench.csv and {write_capture_map('dock_study_bench_map.png', result)}")
+
+
 def main(selected):
     for name, scenario in problems():
         if selected and not any(name.startswith(s) for s in selected):
@@ -82,6 +125,10 @@ def main(selected):
                           f"MPC {mpc.radial * 100:5.1f} "
                           f"cm, {math.degrees(mpc.heading):+5.2f} deg ({'captured' if mpc.captured else 'missed'}), "
                           f"{len(times)} re-solves, median {np.median(times):.3f} s / {int(np.median(its))} it")
+    if not selected or "H" in selected:
+        hessian_comparison()
+    if not selected or "D5" in selected:
+        capture_study()
 
 
 if __name__ == "__main__":

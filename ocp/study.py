@@ -3,9 +3,12 @@
 Each case draws, from one seeded generator, a start (range, bearing from the dock axis, heading
 offset, depth offset, speed), an ocean current (fixed speed, random horizontal direction) and a
 plant whose coefficients are perturbed (uniformly, by a fraction set by each coefficient's
-confidence in the vehicle table). The plan is solved on the nominal model with the current known;
-the trajectory is flown by TVLQR on the perturbed plant. Captured = inside the mouth, heading error
-and entry speed within tolerance (see :class:`ocp.verify.DockingOutcome`).
+confidence in the vehicle table). The plan is solved on the nominal model with the current known,
+on a horizon sized by the approach's duration (:func:`plan_case`, with one retry on more intervals);
+the trajectory is flown by TVLQR on the perturbed plant, and a run that strays from the plan by more
+than ``StudyOptions.replan_deviation`` is flown by the receding-horizon MPC instead (both outcomes are
+kept). Captured = inside the mouth, heading error and entry speed within tolerance (see
+:class:`ocp.verify.DockingOutcome`).
 
 Cases run in local worker processes (each builds the problem once) or, with a scheduler address,
 on a ``dask.distributed`` cluster (optional extra ``auvsym[dask]``).
@@ -22,12 +25,14 @@ import numpy as np
 
 from auvsym.io import atomic_write_text
 
+from .guess import autopilot_guess
 from .problem import DockingProblem
 from .scenario import Scenario
-from .solve import InfeasibleError, Solver
-from .verify import make_plant, track_tvlqr
+from .solve import Solver
+from .verify import _FEEDBACK_PER_INTERVAL, make_plant, run_mpc, track_tvlqr
 
-__all__ = ["StudyOptions", "StudyResult", "sample_cases", "run_case", "run_study", "wilson_interval"]
+__all__ = ["StudyOptions", "StudyResult", "sample_cases", "plan_case", "horizon_intervals", "run_case", "run_study",
+           "wilson_interval"]
 
 #: Perturbation half-width by confidence level (fraction of the value).
 PERTURBATION = {"high": 0.05, "medium": 0.10, "low": 0.15, "placeholder": 0.20}
@@ -47,6 +52,10 @@ class StudyOptions:
     speed: tuple[float, float] = (0.5, 2.0)
     current_speed: float = 0.2
     perturb: bool = True
+    #: the plan is flown by TVLQR; a run that strays more than this [m] from the plan is flown again
+    #: by the receding-horizon MPC (re-planning every ``mpc_period`` s) and that outcome counts
+    replan_deviation: float = 1.0
+    mpc_period: float = 2.0
 
 
 def sample_cases(scenario: Scenario, runs: int, seed: int = 0, options: StudyOptions = StudyOptions()):
@@ -78,22 +87,72 @@ def _perturbed_params(problem: DockingProblem, seed: int, enabled: bool) -> np.n
     return params
 
 
+#: Target interval length [s] of a study case: the horizon gets more intervals for longer approaches
+#: (measured on D5 cases of 55-60 m: N = 50, h = 1.5 s, failed after 500 iterations; N = 100 solved in 40-100).
+INTERVAL = 0.75
+_INTERVAL_STEP = 25  # N is rounded up to a multiple of this, so a worker builds only a few problems
+_MAX_INTERVALS = 100  # an autopilot guess that circles for minutes must not ask for hundreds of intervals
+#: the retry: a larger initial barrier parameter lets IPOPT move further from a poor guess (measured on
+#: two D5 cases that failed after 500 iterations with the default 1e-2: solved in 337-409)
+_RETRY_OPTIONS = {"ipopt.mu_init": 0.1}
 _CACHE: dict = {}
 
 
-def _problem(scenario: Scenario) -> tuple[DockingProblem, Solver]:
-    key = repr(sorted(vars(scenario).items()))  # one problem per worker and scenario (dicts are unhashable)
+def _problem(scenario: Scenario, intervals: int | None = None, retry: bool = False) -> tuple[DockingProblem, Solver]:
+    """The problem and solver of ``scenario`` with ``intervals`` (default: the scenario's), built once per
+    worker (dicts are unhashable, hence the repr key); ``retry`` gives the solver :data:`_RETRY_OPTIONS`."""
+    intervals = intervals or scenario.discretisation["intervals"]
+    key = (repr(sorted(vars(scenario).items())), intervals, retry)
     if key not in _CACHE:
-        problem = DockingProblem(scenario)
-        _CACHE.clear()
-        _CACHE[key] = (problem, Solver(problem))
+        if not any(k[0] == key[0] for k in _CACHE):
+            _CACHE.clear()
+        same = [v[0] for k, v in _CACHE.items() if k[:2] == key[:2]]
+        problem = same[0] if same else DockingProblem(scenario, intervals=intervals)
+        _CACHE[key] = (problem, Solver(problem, options=_RETRY_OPTIONS if retry else None))
     return _CACHE[key]
+
+
+def horizon_intervals(scenario: Scenario, duration: float) -> int:
+    """Intervals for a plan of about ``duration`` s: at least the scenario's, about :data:`INTERVAL` s each,
+    rounded up to a multiple of 25, at most 100 (or the scenario's)."""
+    wanted = min(math.ceil(duration / INTERVAL / _INTERVAL_STEP) * _INTERVAL_STEP, _MAX_INTERVALS)
+    return int(max(scenario.discretisation["intervals"], wanted))
+
+
+def plan_case(scenario: Scenario, x0: np.ndarray, current: np.ndarray):
+    """Solve one case robustly: the horizon sized by the autopilot guess's duration (at most 100 intervals)
+    and, if IPOPT fails, one retry with 50 more intervals and ``mu_init = 0.1`` from a fresh guess.
+
+    Returns
+    -------
+    problem : DockingProblem
+        The problem (horizon) of the last attempt.
+    solution : Solution
+        Its solution (``success`` False if every attempt failed).
+    attempts : int
+    solve_time : float
+        Solver wall time summed over the attempts [s].
+    """
+    problem, _ = _problem(scenario)
+    duration = problem.layout.split(autopilot_guess(problem, x0, current))[1]
+    intervals = horizon_intervals(scenario, duration)
+    solve_time, attempts = 0.0, 0
+    for n, retry in ((intervals, False), (intervals + 2 * _INTERVAL_STEP, True)):
+        problem, solver = _problem(scenario, n, retry)
+        solution = solver.solve(x0=x0, current=current, check=False)
+        solve_time += solution.solve_time
+        attempts += 1
+        if solution.success:
+            break
+    return problem, solution, attempts, solve_time
 
 
 def run_case(scenario: Scenario, case: dict, options: StudyOptions = StudyOptions()) -> dict:
     """Plan and fly one case; returns the case's factors with the outcome (``converged``, ``captured``,
-    ``radial`` [m], ``heading_error`` [rad], ``entry_speed`` [m/s], ``solve_time`` [s], ``iterations``)."""
-    problem, solver = _problem(scenario)
+    ``radial`` [m], ``heading_error`` [rad], ``entry_speed`` [m/s], ``solve_time`` [s] summed over the
+    attempts, ``iterations``, ``intervals``, ``attempts``, ``tvlqr_captured``, ``deviation`` [m] of the
+    TVLQR run from the plan, ``controller``: "tvlqr", "mpc" (re-planned) or "none")."""
+    problem, _ = _problem(scenario)
     dyn, dock = problem.dyn, scenario.dock
     x0 = problem.initial_state()
     along, lateral = -case["range"] * math.cos(case["bearing"]), case["range"] * math.sin(case["bearing"])
@@ -110,18 +169,35 @@ def run_case(scenario: Scenario, case: dict, options: StudyOptions = StudyOption
            "current_y": options.current_speed * math.sin(direction), "current_z": 0.0}
     current = np.array([ned[n] for n in problem.model.current_names])
     result = dict(case)
-    try:
-        solution = solver.solve(x0=x0, current=current)
-    except InfeasibleError as exc:
+    problem, solution, attempts, solve_time = plan_case(scenario, x0, current)
+    result.update(intervals=problem.N, attempts=attempts)
+    if not solution.success:
         result.update(converged=False, captured=False, radial=math.nan, heading_error=math.nan,
-                      entry_speed=math.nan, solve_time=exc.solution.solve_time, iterations=exc.solution.iterations)
+                      entry_speed=math.nan, solve_time=solve_time, iterations=solution.iterations,
+                      tvlqr_captured=False, deviation=math.nan, controller="none")
         return result
     plant = make_plant(problem, _perturbed_params(problem, case["perturbation_seed"], options.perturb), current)
     outcome = track_tvlqr(problem, solution, plant)
+    deviation = tracking_deviation(problem, solution, outcome)
+    tvlqr_captured, controller = outcome.captured, "tvlqr"
+    if deviation > options.replan_deviation:
+        outcome = run_mpc(problem, solution, plant, period=options.mpc_period)[0]
+        controller = "mpc"
     result.update(converged=True, captured=outcome.captured, radial=outcome.radial if outcome.reached else math.nan,
-                  heading_error=outcome.heading, entry_speed=outcome.speed, solve_time=solution.solve_time,
-                  iterations=solution.iterations)
+                  heading_error=outcome.heading, entry_speed=outcome.speed, solve_time=solve_time,
+                  iterations=solution.iterations, tvlqr_captured=tvlqr_captured, deviation=deviation,
+                  controller=controller)
     return result
+
+
+def tracking_deviation(problem: DockingProblem, solution, outcome) -> float:
+    """Largest horizontal-and-vertical distance [m] between the flown path and the plan at the plan's nodes
+    (the closed-loop run samples ``_FEEDBACK_PER_INTERVAL`` steps per interval, so node k is row k * M)."""
+    rows = np.arange(problem.N + 1) * _FEEDBACK_PER_INTERVAL
+    rows = rows[rows < len(outcome.X)]
+    position = [problem.index(n) for n in ("x", "y", "z") if n in problem.dyn.state_names]
+    gap = outcome.X[rows][:, position] - solution.X[:len(rows)][:, position]
+    return float(np.max(np.linalg.norm(gap, axis=1)))
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -170,6 +246,11 @@ class StudyResult:
         lines = [f"{self.scenario}: {n} runs, solver converged in {converged}/{n}",
                  f"capture probability {captured / n:.3f} (95 % CI {low:.3f} - {high:.3f})",
                  f"solve time median {np.median(times):.3f} s, 95th percentile {np.percentile(times, 95):.3f} s"]
+        if "controller" in self.cases[0]:
+            replanned = sum(c["controller"] == "mpc" for c in self.cases)
+            tvlqr = sum(c["tvlqr_captured"] for c in self.cases)
+            lines.insert(2, f"closed loop: TVLQR alone captured {tvlqr}/{n}; {replanned} runs strayed from the plan "
+                            f"and were flown by MPC re-planning")
         factors = self.miss_factors()
         if factors:
             lines.append("misses vs captures (standardised mean difference): "

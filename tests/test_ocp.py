@@ -182,3 +182,24 @@ def test_cli_dock_study_writes_results(tmp_path, capsys):
     assert "capture probability" in capsys.readouterr().out
     rows = out.read_text().splitlines()
     assert len(rows) == 2 and rows[0].startswith("index,range,bearing")
+    assert (tmp_path / "study_map.png").read_bytes().startswith(b"\x89PNG")
+
+
+def test_cli_dock_study_without_out_writes_default_csv(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert auvsym.cli.main(["dock-study", "vertical_plane", "--runs", "1", "--seed", "3"]) == 0
+    out = capsys.readouterr().out
+    csv = tmp_path / "dock_study.csv"
+    assert str(csv) in out
+    assert csv.read_text().splitlines()[0].startswith("index,range,bearing")
+    assert (tmp_path / "dock_study_map.png").stat().st_size > 0
+
+
+def test_study_horizon_grows_with_the_approach_duration(small):
+    from ocp.study import INTERVAL, horizon_intervals
+
+    fifty = small.with_changes(discretisation={"intervals": 50})
+    assert horizon_intervals(fifty, 1.0) == 50  # never fewer intervals than the scenario asks for
+    assert horizon_intervals(small, 1000.0) == 100  # a guess that circles for minutes is capped
+    long = horizon_intervals(small, 60.0)
+    assert long % 25 == 0 and 60.0 / long <= INTERVAL < 60.0 / (long - 25)
