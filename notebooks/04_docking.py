@@ -5,6 +5,8 @@
 #     text_representation:
 #       extension: .py
 #       format_name: percent
+#       format_version: '1.3'
+#       jupytext_version: 1.19.8
 #   kernelspec:
 #     display_name: Python 3
 #     language: python
@@ -147,7 +149,8 @@ print(f"entry speed planned {u_speed[-1]:.3f} m/s")
 # Each run draws a start (by default 20-60 m out, up to 60 deg off the axis, up to 45 deg heading error,
 # 5 m depth offset, 0.5-2 m/s), a 0.2 m/s current from a random direction (known to the planner) and a plant whose
 # coefficients are perturbed according to their confidence in the vehicle table; the plan is made on the
-# nominal model and flown by TVLQR on the perturbed one. Twenty runs take a few minutes on two cores
+# nominal model and flown by TVLQR on the perturbed one; a run that strays more than 1 m from the plan is
+# flown again by the re-planning MPC, and that outcome counts. Twenty runs take a few minutes on two cores
 # (`auvsym dock-study default --runs 200 --workers 2` for a real estimate); a solve that does not converge
 # counts as a miss.
 
