@@ -6,22 +6,20 @@ from pathlib import Path
 
 from ..docs import model_documentation
 from ..io import atomic_write_text
-from ..model import build_model
 from ..vehicle import load_vehicle
+from .model_args import add_model_arguments, model_from_args
 
 
 def register(sub) -> None:
     parser = sub.add_parser("docs", help="document every equation term: seed equation, code, table keys")
     parser.add_argument("name", help="bundled vehicle name or vehicle TOML path")
-    parser.add_argument("--dof", type=int, choices=(3, 6), default=6)
-    parser.add_argument("--roll", choices=("locked", "free"), default="locked")
-    parser.add_argument("--pitch-righting", choices=("mpb", "uncorrected", "w_plus_b"), default="mpb")
+    add_model_arguments(parser)
     parser.add_argument("--out", type=Path, metavar="FILE.md", help="write here instead of standard output")
     parser.set_defaults(run=_run)
 
 
 def _run(args) -> int:
-    model = build_model(load_vehicle(args.name), dof=args.dof, roll=args.roll, pitch_righting=args.pitch_righting)
+    model = model_from_args(load_vehicle(args.name), args)
     text = model_documentation(model)
     if args.out:
         atomic_write_text(args.out, text)

@@ -5,23 +5,21 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..io import atomic_write_text
-from ..model import build_model
 from ..vehicle import load_vehicle
+from .model_args import add_model_arguments, model_from_args
 
 
 def register(sub) -> None:
     parser = sub.add_parser("equations", help="print the equations of motion (LaTeX or text)")
     parser.add_argument("name", help="bundled vehicle name or vehicle TOML path")
-    parser.add_argument("--dof", type=int, choices=(3, 6), default=6)
-    parser.add_argument("--roll", choices=("locked", "free"), default="locked")
-    parser.add_argument("--pitch-righting", choices=("mpb", "uncorrected", "w_plus_b"), default="mpb")
+    add_model_arguments(parser)
     parser.add_argument("--latex", action="store_true", help="write a LaTeX document instead of plain text")
     parser.add_argument("--out", type=Path, help="write to this file instead of standard output")
     parser.set_defaults(run=_run)
 
 
 def _run(args) -> int:
-    model = build_model(load_vehicle(args.name), dof=args.dof, roll=args.roll, pitch_righting=args.pitch_righting)
+    model = model_from_args(load_vehicle(args.name), args)
     if args.latex:
         body = "\n".join(f"\\subsection*{{{name}}}\n\\begin{{dmath*}}\n{tex}\n\\end{{dmath*}}"
                          for name, tex in model.latex().items())

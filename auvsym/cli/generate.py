@@ -6,8 +6,8 @@ from pathlib import Path
 
 from ..codegen.bundled import write_generated, write_model_sources
 from ..codegen.generated_model import generate
-from ..model import build_model
 from ..vehicle import load_vehicle
+from .model_args import add_model_arguments, model_from_args
 
 
 def register(sub) -> None:
@@ -16,9 +16,7 @@ def register(sub) -> None:
                                         "compile them into the cache. With --bundled, regenerate the "
                                         "repository's generated/ folder for every bundled vehicle.")
     parser.add_argument("name", nargs="?", help="bundled vehicle name or vehicle TOML path")
-    parser.add_argument("--dof", type=int, choices=(3, 6), default=6)
-    parser.add_argument("--roll", choices=("locked", "free"), default="locked")
-    parser.add_argument("--pitch-righting", choices=("mpb", "uncorrected", "w_plus_b"), default="mpb")
+    add_model_arguments(parser)
     parser.add_argument("--baked", action="store_true",
                         help="fold the vehicle's coefficient values into the code (parameters are inputs otherwise)")
     parser.add_argument("--out", type=Path,
@@ -38,7 +36,7 @@ def _run(args) -> int:
     if not args.name:
         raise ValueError("a vehicle NAME (or --bundled) is required")
     vehicle = load_vehicle(args.name)
-    model = build_model(vehicle, dof=args.dof, roll=args.roll, pitch_righting=args.pitch_righting)
+    model = model_from_args(vehicle, args)
     folder = args.out or Path("generated") / vehicle.name
     entry = write_model_sources(model, folder, baked=args.baked)
     for item in entry["files"].values():
