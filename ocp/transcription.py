@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from auvsym.codegen.functions import rk4
 from auvsym.codegen.translate import CasadiModel
 
 __all__ = ["ExtendedDynamics", "extended_dynamics", "shooting_interval", "collocation_interval"]
@@ -130,11 +131,7 @@ def shooting_interval(dyn: ExtendedDynamics, params: np.ndarray, substeps: int) 
     step = h / substeps
     state = X
     for _ in range(substeps):
-        k1 = f(state)
-        k2 = f(state + step / 2 * k1)
-        k3 = f(state + step / 2 * k2)
-        k4 = f(state + step * k3)
-        state = state + step / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        state = rk4(f, state, step)
     return ca.Function("dock_rk4", [X, adot, h, c], [state], ["X", "adot", "h", "c"], ["X_next"])
 
 
