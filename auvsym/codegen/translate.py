@@ -178,6 +178,9 @@ class CasadiModel:
 def casadi_functions(model: Model) -> dict[str, ca.Function]:
     """The Model as CasADi Functions (SX virtual machine): ``ode(x, u, p) -> xdot`` and Jacobians.
 
+    The same two Functions :func:`auvsym.codegen.functions.model_functions` generates C from, so the
+    virtual-machine path and the compiled path evaluate one expression graph.
+
     Parameters
     ----------
     model : Model
@@ -189,9 +192,7 @@ def casadi_functions(model: Model) -> dict[str, ca.Function]:
         ``ode``: (x, u, p) -> xdot, shapes (n_x,), (n_u,), (n_p,) -> (n_x,); ``jacobians``:
         (x, u, p) -> (A = df/dx, shape (n_x, n_x), B = df/du, shape (n_x, n_u)).
     """
-    cm = CasadiModel(model)
-    names = dict(input_names=["x", "u", "p"])
-    ode = ca.Function("ode", [cm.x, cm.u, cm.p], [cm.xdot], names["input_names"], ["xdot"])
-    jac = ca.Function("jacobians", [cm.x, cm.u, cm.p], [ca.jacobian(cm.xdot, cm.x), ca.jacobian(cm.xdot, cm.u)],
-                      names["input_names"], ["A", "B"])
-    return {"ode": ode, "jacobians": jac}
+    from .functions import model_functions  # functions builds on this module
+
+    functions = model_functions(model)
+    return {"ode": functions["ode"], "jacobians": functions["jacobians"]}
