@@ -9,6 +9,7 @@ control) reads this one object.
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from types import SimpleNamespace
 from typing import Any
@@ -112,8 +113,31 @@ class Model:
     kinematics: sp.ImmutableMatrix
     terms: tuple[ModelTerm, ...] = field(repr=False)
     inert_states: tuple[str, ...] = ()
+    _memo: dict = field(default_factory=dict, repr=False, compare=False)
 
     # ------------------------------------------------------------------ names and values
+    def memo(self, key: tuple, build: Callable[[], Any]) -> Any:
+        """``build()``, computed once per model and ``key``: numerical functions made from this model.
+
+        The cache lives and dies with the model, so users of the model (simulation, trim,
+        identification) need no global cache keyed by ``id(model)``.
+
+        Parameters
+        ----------
+        key : tuple
+            Hashable description of what is built (e.g. ``("rollout", steps)``).
+        build : callable
+            Called without arguments on a miss.
+
+        Returns
+        -------
+        object
+            What ``build`` returned for this key.
+        """
+        if key not in self._memo:
+            self._memo[key] = build()
+        return self._memo[key]
+
     @property
     def dof(self) -> int:
         """Degrees of freedom, 3 or 6."""

@@ -18,19 +18,10 @@ from .log import MissionLog
 __all__ = ["rk4_step", "input_matrix", "initial_state", "rollout", "rollout_with_resets", "simulate_log"]
 
 
-_CACHE: dict = {}
-_CACHE_SIZE = 16
-
-
 def _cached(kind: str, model: Model, *args):
-    """Memoise CasADi Functions per model object (Models hold a Vehicle mapping, so they are not hashable)."""
-    key = (kind, id(model), *args)
-    if key not in _CACHE or _CACHE[key][0] is not model:
-        if len(_CACHE) >= _CACHE_SIZE:
-            _CACHE.pop(next(iter(_CACHE)))
-        builder = {"step": _build_rk4_step, "rollout": _build_rollout, "resets": _build_resets}[kind]
-        _CACHE[key] = (model, builder(model, *args))
-    return _CACHE[key][1]
+    """The CasADi Function ``kind`` of ``model``, built once per model (see :meth:`Model.memo`)."""
+    builder = {"step": _build_rk4_step, "rollout": _build_rollout, "resets": _build_resets}[kind]
+    return model.memo(("ident", kind, *args), lambda: builder(model, *args))
 
 
 def rk4_step(model: Model) -> ca.Function:

@@ -13,8 +13,6 @@ while the command is saturated in the direction of the error (anti-windup by cla
 
 from __future__ import annotations
 
-import weakref
-
 import casadi as ca
 import numpy as np
 
@@ -24,9 +22,6 @@ from .operating_point import actuator_limits
 
 __all__ = ["closed_loop_rollout"]
 
-_ROLLOUTS: dict = {}
-
-
 def _rk4_step(model, dt):
     ode = casadi_functions(model)["ode"]
     n_x, n_u, n_p = len(model.state_names), len(model.input_names), len(model.param_names)
@@ -35,9 +30,10 @@ def _rk4_step(model, dt):
 
 
 def _rollout_function(model, dt, steps):
-    key = (id(model), float(dt), int(steps))
-    if key in _ROLLOUTS:
-        return _ROLLOUTS[key]
+    return model.memo(("linear_rollout", float(dt), int(steps)), lambda: _build_rollout(model, dt, steps))
+
+
+def _build_rollout(model, dt, steps):
     n_x, n_u, n_p = len(model.state_names), len(model.input_names), len(model.param_names)
     rk4 = _rk4_step(model, dt)
     iz = model.state_index("z")
@@ -61,10 +57,7 @@ def _rollout_function(model, dt, steps):
     xa0 = ca.MX.sym("xa0", n_x + 3)
     th = ca.MX.sym("theta", theta.shape[0])
     trajectory, commands = step.mapaccum(steps)(xa0, ca.repmat(th, 1, steps))
-    function = ca.Function("closed_loop_rollout", [xa0, th], [trajectory, commands])
-    _ROLLOUTS[key] = function
-    weakref.finalize(model, _ROLLOUTS.pop, key, None)
-    return function
+    return ca.Function("closed_loop_rollout", [xa0, th], [trajectory, commands])
 
 
 def closed_loop_rollout(model, op, *, z_ref: float, gains=(0.0, 0.0, 0.0), tf: float = 0.1, direction=None,

@@ -9,7 +9,6 @@ Outputs are depth z [m], pitch theta [rad], heading psi [rad] (6DOF) and speed u
 
 from __future__ import annotations
 
-import weakref
 from collections.abc import Sequence
 
 import casadi as ca
@@ -25,8 +24,6 @@ __all__ = ["OUTPUTS", "linearize", "linearize_sweep", "linear_states", "jacobian
 
 #: Output name -> state it measures.
 OUTPUTS = {"depth": "z", "pitch": "theta", "heading": "psi", "speed": "u"}
-
-_JACOBIANS: dict[int, ca.Function] = {}
 
 
 def jacobian_function(model: Model, compiled: bool = False) -> ca.Function:
@@ -45,12 +42,11 @@ def jacobian_function(model: Model, compiled: bool = False) -> ca.Function:
         ``(x (n_x,), u (n_u,), p (n_p,)) -> (A (n_x, n_x), B (n_x, n_u))``, in the model's state, input
         and parameter orders.
     """
-    key = id(model) * 2 + bool(compiled)
-    if key not in _JACOBIANS:
+    def build():
         function = casadi_functions(model)["jacobians"]
-        _JACOBIANS[key] = compile_function(function) if compiled else function
-        weakref.finalize(model, _JACOBIANS.pop, key, None)
-    return _JACOBIANS[key]
+        return compile_function(function) if compiled else function
+
+    return model.memo(("linear_jacobians", bool(compiled)), build)
 
 
 def linear_states(model: Model) -> list[str]:

@@ -41,7 +41,6 @@ SETTING_NAMES = ("dt", "k_depth", "k_heading", "k_speed", "fin_law", "vctt_law",
                  "ctt_full_speed", "ctt_off_speed", "los_lookahead", "acceptance_radius", "stern_max",
                  "rudder_max", "prop_min", "prop_max", "vctt_min", "vctt_max", "hctt_min", "hctt_max")
 
-_CACHE: dict = {}
 
 
 def setting_names(n_velocities: int, n_waypoints: int, n_profile: int) -> tuple[str, ...]:
@@ -231,11 +230,11 @@ def mass_inverse(model: Model, p: ArrayLike) -> np.ndarray:
     p : array_like, shape (n_p,)
         Parameters in ``model.param_names`` order, e.g. ``model.param_values(vehicle)``.
     """
-    key = ("mass", id(model))
-    if key not in _CACHE:
+    def build():
         cm = CasadiModel(model)
-        _CACHE[key] = (model, ca.Function("mass", [cm.p], [cm.mass]))
-    mass = np.array(_CACHE[key][1](p), dtype=float)
+        return ca.Function("mass", [cm.p], [cm.mass])
+
+    mass = np.array(model.memo(("sim_mass",), build)(p), dtype=float)
     return np.linalg.inv(mass)
 
 
@@ -264,8 +263,7 @@ def rollout(model: Model, n_waypoints: int = 0, n_profile: int = 0, block: int =
         every argument and result is ``batch`` such blocks side by side (evaluated on 2 threads); ``p``
         and ``g`` may be single columns, shared by all missions.
     """
-    key = (id(model), n_waypoints, n_profile, block, compiled, batch)
-    if key not in _CACHE:
+    def build():
         step = closed_loop_step(model, n_waypoints, n_profile)
         acc = step.mapaccum("auvsym_rollout_steps", block, [0, 1], [0, 1])
         x0, z0 = ca.MX.sym("x0", step.size1_in(0)), ca.MX.sym("z0", step.size1_in(1))
@@ -278,5 +276,6 @@ def rollout(model: Model, n_waypoints: int = 0, n_profile: int = 0, block: int =
         if batch > 1:
             # CasADi evaluates the (thread-safe) compiled block for each mission on two threads.
             fn = fn.map(batch, "thread", 2)
-        _CACHE[key] = (model, fn)
-    return _CACHE[key][1]
+        return fn
+
+    return model.memo(("sim_rollout", n_waypoints, n_profile, block, compiled, batch), build)
