@@ -700,18 +700,11 @@ def _sensitivity_rollout(model: Model, index: tuple, scale: tuple, steps: int, i
     is generated and compiled once; ``mapaccum`` runs it along each interval and ``map`` over the
     intervals, so a whole evaluation is one call.
     """
-    key = (index, scale, steps, intervals)
-    return _cached_compiled(model, key)
+    key = ("ident_sensitivity", index, scale, steps, intervals)
+    return model.memo(key, lambda: _build_sensitivity_rollout(model, index, scale, steps, intervals))
 
 
-_COMPILED: dict = {}
-
-
-def _cached_compiled(model: Model, key):
-    entry = _COMPILED.get((id(model), key))
-    if entry is not None and entry[0] is model:
-        return entry[1]
-    index, scale, steps, intervals = key
+def _build_sensitivity_rollout(model: Model, index, scale, steps, intervals) -> ca.Function:
     nx, k = len(model.state_names), len(index)
     x = ca.SX.sym("x", nx)
     S = ca.SX.sym("S", nx, nx + k)
@@ -736,8 +729,4 @@ def _cached_compiled(model: Model, key):
     seed = ca.repmat(ca.horzcat(ca.MX.eye(nx), ca.MX(nx, k)), 1, intervals)
     states, sens = interval.map(intervals)(nodes, seed, U, H, ca.repmat(th, 1, intervals * steps),
                                            ca.repmat(pm, 1, intervals * steps))
-    function = ca.Function("sensitivity_rollout", [nodes, U, H, th, pm], [states, sens])
-    if len(_COMPILED) >= 8:
-        _COMPILED.pop(next(iter(_COMPILED)))
-    _COMPILED[(id(model), key)] = (model, function)
-    return function
+    return ca.Function("sensitivity_rollout", [nodes, U, H, th, pm], [states, sens])

@@ -12,7 +12,6 @@ returned a 143 deg stern plane, OCP_NOTES.md) and cannot say "infeasible".
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -355,17 +354,8 @@ class _TrimProblem:
 
 
 def _problem(model, actuators, weights) -> _TrimProblem:
-    # Frozen Models hash by value (slow, SymPy matrices): cache by identity, dropped with the model.
-    cache = _PROBLEMS_BY_ID.setdefault(id(model), {})
-    if not cache:
-        weakref.finalize(model, _PROBLEMS_BY_ID.pop, id(model), None)
-    key = (actuators, tuple(sorted((weights or {}).items())))
-    if key not in cache:
-        cache[key] = _TrimProblem(model, actuators, weights)
-    return cache[key]
-
-
-_PROBLEMS_BY_ID: dict[int, dict] = {}
+    key = ("trim", actuators, tuple(sorted((weights or {}).items())))
+    return model.memo(key, lambda: _TrimProblem(model, actuators, weights))
 
 
 def trim(model: Model, speed: float, depth: float = 10.0, *, turn_rate: float = 0.0, actuators: str = "both",
