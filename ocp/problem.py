@@ -1,10 +1,19 @@
 """The docking optimal-control problem of one scenario as a CasADi NLP, stage by stage.
 
+Every stage ``k = 0..N-1`` has the same constraints and cost, written once as the SX function
+:attr:`DockingProblem.stage` of its own variables, the first variables of the next stage (which enter
+linearly, through the continuity gaps) and a parameter vector ``P = [c; p; q]`` (current, vehicle
+parameters, scenario constants); the terminal node has :attr:`DockingProblem.final`. The NLP maps them
+over the horizon, so CasADi handles one stage, and :mod:`ocp.derivatives` can differentiate and
+compile one stage for every scenario with the same model and transcription.
+
 Decision variables, stage ``k = 0..N-1``: ``[X_k, T_k, adot_k, Xc_k]`` and then ``[X_N, T_N]``, with
 ``X = [x_r; a]`` the extended state of :mod:`ocp.transcription`, ``T`` the final time carried as a
 constant state (``T_{k+1} = T_k``, so a free final time keeps the stage structure FATROP needs),
 ``adot`` the actuator rates and ``Xc`` the collocation states (collocation only). The constraints of
-stage ``k`` come together: dynamics gap, collocation residuals, path constraints of ``X_k``.
+stage ``k`` come together: dynamics gap, final-time copy, collocation residuals, path constraints of
+``X_k`` (inactive, with infinite bounds, at ``k = 0``: a start outside the funnel is allowed). The initial
+state constraint comes first.
 
 Constraints (dock frame, see :mod:`ocp.scenario`):
 
@@ -37,6 +46,7 @@ import numpy as np
 
 import auvsym
 
+from .derivatives import nlp_derivatives
 from .scenario import Scenario
 from .transcription import collocation_interval, extended_dynamics, shooting_interval
 
@@ -99,15 +109,11 @@ class DockingProblem:
         Overrides ``scenario.discretisation.transcription``.
     intervals : int, optional
         Overrides ``scenario.discretisation.intervals``.
-    symbolic : {"MX", "SX"}
-        "MX" (default) calls the one-interval SX functions N times, so CasADi differentiates one interval
-        and the build takes about a second; "SX" expands the whole horizon (slower to build, ~10 s at N = 50).
     """
 
     def __init__(self, scenario: Scenario, vehicle=None, transcription: str | None = None,
-                 intervals: int | None = None, symbolic: str = "MX"):
+                 intervals: int | None = None):
         self.scenario = scenario
-        self.symbolic = symbolic
         self.vehicle = vehicle if vehicle is not None else auvsym.load_vehicle(scenario.vehicle)
         self.model = auvsym.build_model(self.vehicle, dof=scenario.dof)
         self.params = self.model.param_values()
@@ -138,11 +144,14 @@ class DockingProblem:
         self.rate_limit = np.array([rate[n] for n in names])
         self.interval = shooting_interval(self.dyn, self.params, disc["substeps"])
         self.degree = disc["degree"]
-        self.collocation = (collocation_interval(self.dyn, self.params, self.degree)
-                            if self.transcription == "collocation" else None)
+        self.substeps = disc["substeps"]
         self.layout = StageLayout(self.N, self.dyn.nX, self.dyn.na,
-                                  self.dyn.nX * self.degree if self.collocation is not None else 0)
+                                  self.dyn.nX * self.degree if self.transcription == "collocation" else 0)
+        self.constants = self._constants()
+        self.stage, self.final = self._stage_functions()
+        self._derivatives = None
         self._build()
+        self._bounds()
 
     # ------------------------------------------------------------------ dock frame
     def index(self, name: str) -> int:
@@ -150,21 +159,20 @@ class DockingProblem:
         names = self.dyn.state_names + self.dyn.actuator_names
         return names.index(name)
 
-    def dock_frame(self, X):
-        """(along, lateral, vertical, heading error, pitch) of extended states ``X`` (SX column or array
-        with the state on the last axis)."""
-        d = self.scenario.dock
+    def dock_frame(self, X, constants=None):
+        """(along, lateral, vertical, heading error, pitch) [m, rad] of extended states ``X`` (SX column,
+        or array with the state on the last axis); ``constants`` (default :attr:`constants`) give the dock."""
+        k = self.constants if constants is None else constants
         get = (lambda n: X[self.index(n)]) if isinstance(X, (ca.SX, ca.MX)) else (lambda n: X[..., self.index(n)])
         x, z, theta = get("x"), get("z"), get("theta")
         if self.scenario.dof == 6:
             y, psi = get("y"), get("psi")
-            c, s = math.cos(d["heading"]), math.sin(d["heading"])
-            along = c * (x - d["x"]) + s * (y - d["y"])
-            lateral = -s * (x - d["x"]) + c * (y - d["y"])
-            heading = psi - d["heading"]
+            along = k["dock_cos"] * (x - k["dock_x"]) + k["dock_sin"] * (y - k["dock_y"])
+            lateral = -k["dock_sin"] * (x - k["dock_x"]) + k["dock_cos"] * (y - k["dock_y"])
+            heading = psi - k["dock_heading"]
         else:
-            along, lateral, heading = x - d["x"], 0 * x, 0 * x
-        return along, lateral, z - d["depth"], heading, theta
+            along, lateral, heading = x - k["dock_x"], 0 * x, 0 * x
+        return along, lateral, z - k["dock_depth"], heading, theta
 
     def initial_state(self) -> np.ndarray:
         """The scenario's initial reduced state ``x_r(0)`` (NED, body velocities), shape (nx,)."""
@@ -186,119 +194,171 @@ class DockingProblem:
         ned = dict(zip(("current_x", "current_y", "current_z"), self.scenario.current_ned, strict=True))
         return np.array([ned[n] for n in self.model.current_names])
 
-    def ground_speed_along(self, X, c):
-        """Speed over ground along the dock axis [m/s] (SX or float)."""
-        xdot = self.dyn.ode(X, ca.DM.zeros(self.dyn.na), c, self.params)
+    def ground_speed_along(self, X, c, constants=None, params=None):
+        """Speed over ground along the dock axis [m/s] (SX or DM) at extended state ``X`` in current ``c``."""
+        k = self.constants if constants is None else constants
+        p = ca.DM(self.params) if params is None else params
+        xdot = self.dyn.ode(X, ca.DM.zeros(self.dyn.na), c, p)
         vx = xdot[self.index("x")]
         if self.scenario.dof == 6:
-            h = self.scenario.dock["heading"]
-            return math.cos(h) * vx + math.sin(h) * xdot[self.index("y")]
+            return k["dock_cos"] * vx + k["dock_sin"] * xdot[self.index("y")]
         return vx
 
-    def power(self, X):
+    def power(self, X, constants=None):
         """(propeller power, CTT power) [W] of extended state ``X`` (SX)."""
-        P = self.vehicle
+        k = self.constants if constants is None else constants
         scale = self.dyn.actuator_scale
 
         def cube(n):
             return (n * n + _EPS_RPM ** 2) ** 1.5 - _EPS_RPM ** 3
 
         prop, ctt = 0, 0
-        area = math.pi * self.scenario.energy_model["ctt_tunnel_diameter"] ** 2 / 4
-        momentum = 1.0 / math.sqrt(2 * P["rho"] * area)
         for j, name in enumerate(self.dyn.actuator_names):
             n = scale[j] * X[self.dyn.nx + j]
             if name == "n_prop":
-                prop = abs(P["Qnn"]) * 2 * math.pi / 60 * cube(n)
+                prop = k["prop_power"] * cube(n)
             elif name.startswith("n_vctt"):
-                ctt = ctt + P["k_down"] ** 1.5 * momentum * cube(n)
+                ctt = ctt + k["vctt_power"] * cube(n)
             elif name.startswith("n_hctt"):
-                ctt = ctt + P["k_hctt"] ** 1.5 * momentum * cube(n)
+                ctt = ctt + k["hctt_power"] * cube(n)
         return prop, ctt
 
-    # ------------------------------------------------------------------ NLP
-    def _build(self) -> None:
-        sc, lay, dyn = self.scenario, self.layout, self.dyn
-        nX, na = dyn.nX, dyn.na
-        sym = ca.MX.sym if self.symbolic == "MX" else ca.SX.sym
-        x0 = sym("x0", dyn.nx)
-        c = sym("c", dyn.nc)
-        w = sym("w", lay.size)
-        stage = [w[k * lay.stage:(k + 1) * lay.stage] for k in range(lay.N)]
-        Xs = [s[:nX] for s in stage] + [w[lay.N * lay.stage:lay.N * lay.stage + nX]]
-        Ts = [s[nX] for s in stage] + [w[-1]]
-        adots = [s[nX + 1:nX + 1 + na] for s in stage]
-        Xcs = [s[nX + 1 + na:] for s in stage]
-        g, lbg, ubg, names, equality = [], [], [], [], []
-
-        def add(expr, low, high, name):
-            expr = ca.vec(expr)
-            n = expr.numel()
-            g.append(expr)
-            lbg.extend(np.broadcast_to(low, n).tolist())
-            ubg.extend(np.broadcast_to(high, n).tolist())
-            names.extend([name] * n if n == 1 else [f"{name}[{i}]" for i in range(n)])
-            equality.extend([bool(lo == hi)
-                             for lo, hi in zip(np.broadcast_to(low, n), np.broadcast_to(high, n), strict=True)])
-
-        fun, term = sc.funnel, sc.terminal
-        tan_alpha = math.tan(fun["half_angle"])
-        energy, smooth = 0, 0
-        # one mapped call of the one-interval function over the horizon: CasADi differentiates (and may
-        # compile) a single interval instead of N copies
-        steps = ca.horzcat(*[T / lay.N for T in Ts[:-1]])
-        if self.collocation is None:
-            ends = self.interval.map(lay.N)(ca.horzcat(*Xs[:-1]), ca.horzcat(*adots), steps, c)
-        else:
-            ends, residuals = self.collocation.map(lay.N)(ca.horzcat(*Xs[:-1]), ca.horzcat(*adots),
-                                                          ca.horzcat(*Xcs), steps, c)
-        for k in range(lay.N + 1):
-            X, T = Xs[k], Ts[k]
-            if k == 0:
-                add(X[:dyn.nx] - x0, 0.0, 0.0, "initial state")
-            if k < lay.N:
-                h = T / lay.N
-                add(Xs[k + 1] - ends[:, k], 0.0, 0.0, f"dynamics of interval {k}")
-                add(Ts[k + 1] - T, 0.0, 0.0, f"final-time copy {k}")
-                if self.collocation is not None:
-                    add(residuals[:, k], 0.0, 0.0, f"collocation of interval {k}")
-                prop, ctt = self.power(X)
-                energy = energy + h * (prop + ctt)
-                smooth = smooth + h * ca.sumsqr(adots[k] / self.rate_limit)
-            along, lateral, vertical, heading, pitch = self.dock_frame(X)
-            if 0 < k < lay.N:
-                add(along, -ca.inf, 0.0, f"dock plane not passed early (node {k})")
-                d = -along
-                radius = fun["mouth_radius"] + tan_alpha * d + _FUNNEL_GROWTH * _softplus(d - fun["length"])
-                add(lateral ** 2 + vertical ** 2 - radius ** 2, -ca.inf, 0.0, f"funnel (node {k})")
-            if k == lay.N:
-                add(along, 0.0, 0.0, "terminal: dock plane reached")
-                if sc.dof == 6:
-                    add(lateral, -term["lateral_tol"], term["lateral_tol"], "terminal lateral offset")
-                add(vertical, -term["vertical_tol"], term["vertical_tol"], "terminal vertical offset")
-                if sc.dof == 6:
-                    add(heading, -term["heading_tol"], term["heading_tol"], "terminal heading error")
-                add(pitch, -term["pitch_tol"], term["pitch_tol"], "terminal pitch")
-                add(self.ground_speed_along(X, c), term["speed_min"], term["speed_max"], "terminal entry speed")
+    # ------------------------------------------------------------------ stage functions
+    def _constants(self) -> dict:
+        """The scenario's numbers that enter the stage functions (the ``q`` part of ``P``), by name."""
+        sc, d, fun, term, veh = self.scenario, self.scenario.dock, self.scenario.funnel, self.scenario.terminal, \
+            self.vehicle
         obj = sc.objective
         weights = {"time": (obj["time"], 0.0, 0.0), "energy": (0.0, obj["energy"] or 1.0, 0.0),
                    "smoothness": (0.0, 0.0, obj["smoothness"] or 1.0),
                    "weighted": (obj["time"], obj["energy"], obj["smoothness"])}[obj["kind"]]
-        # a small pull towards the centre of the terminal tolerances, so the plan keeps a margin
-        _, lateral, vertical, heading, pitch = self.dock_frame(Xs[-1])
-        centring = (vertical / term["vertical_tol"]) ** 2 + (pitch / term["pitch_tol"]) ** 2
-        if sc.dof == 6:
-            centring = centring + (lateral / term["lateral_tol"]) ** 2 + (heading / term["heading_tol"]) ** 2
-        J = (weights[0] * Ts[-1] + weights[1] * energy + (weights[2] + _REGULARISATION) * smooth
-             + obj["centring"] * centring)
-        self.g_names = names
-        self.equality = equality
-        self.lbg = np.array(lbg)
-        self.ubg = np.array(ubg)
-        self.nlp = {"x": w, "p": ca.vertcat(x0, c), "f": J, "g": ca.vertcat(*g)}
-        self.metrics = ca.Function("dock_metrics", [w, c], [Ts[-1], energy, smooth], ["w", "c"],
+        area = math.pi * sc.energy_model["ctt_tunnel_diameter"] ** 2 / 4
+        momentum = 1.0 / math.sqrt(2 * veh["rho"] * area)
+        return {"dock_x": d["x"], "dock_y": d["y"], "dock_depth": d["depth"], "dock_heading": d["heading"],
+                "dock_cos": math.cos(d["heading"]), "dock_sin": math.sin(d["heading"]),
+                "mouth_radius": fun["mouth_radius"], "tan_alpha": math.tan(fun["half_angle"]),
+                "funnel_length": fun["length"], "inv_N": 1.0 / self.N,
+                "w_time": weights[0], "w_energy": weights[1], "w_smooth": weights[2] + _REGULARISATION,
+                "w_centring": obj["centring"], "inv_lateral_tol": 1 / term["lateral_tol"],
+                "inv_vertical_tol": 1 / term["vertical_tol"], "inv_heading_tol": 1 / term["heading_tol"],
+                "inv_pitch_tol": 1 / term["pitch_tol"],
+                "prop_power": abs(veh["Qnn"]) * 2 * math.pi / 60, "vctt_power": veh["k_down"] ** 1.5 * momentum,
+                "hctt_power": veh["k_hctt"] ** 1.5 * momentum, "inv_rate": 1.0 / self.rate_limit}
+
+    def constant_values(self) -> np.ndarray:
+        """:attr:`constants` flattened in order (the ``q`` part of the stage parameters ``P``)."""
+        return np.concatenate([np.ravel(v) for v in self.constants.values()]).astype(float)
+
+    def _symbolic_constants(self, q: ca.SX) -> dict:
+        out, i = {}, 0
+        for name, value in self.constants.items():
+            n = np.size(value)
+            out[name] = q[i:i + n] if np.ndim(value) else q[i]
+            i += n
+        return out
+
+    def _stage_functions(self) -> tuple[ca.Function, ca.Function]:
+        """``stage(z, zn, P) -> (g, f, energy, smoothness)`` and ``final(zN, P) -> (g, f)`` (SX)."""
+        lay, dyn = self.layout, self.dyn
+        nX, na = dyn.nX, dyn.na
+        z, zn, zN = ca.SX.sym("z", lay.stage), ca.SX.sym("zn", nX + 1), ca.SX.sym("zN", nX + 1)
+        c, p = ca.SX.sym("c", dyn.nc), ca.SX.sym("p", dyn.n_params)
+        q = ca.SX.sym("q", self.constant_values().size)
+        P = ca.vertcat(c, p, q)
+        k = self._symbolic_constants(q)
+        X, T, adot, Xc = z[:nX], z[nX], z[nX + 1:nX + 1 + na], z[nX + 1 + na:]
+        h = T * k["inv_N"]
+        if self.transcription == "shooting":
+            X_end, residual = shooting_interval(dyn, None, self.substeps)(X, adot, h, c, p), ca.SX(0, 1)
+        else:
+            X_end, residual = collocation_interval(dyn, None, self.degree)(X, adot, Xc, h, c, p)
+        along, lateral, vertical, _, _ = self.dock_frame(X, k)
+        d = -along
+        radius = k["mouth_radius"] + k["tan_alpha"] * d + _FUNNEL_GROWTH * _softplus(d - k["funnel_length"])
+        g = ca.vertcat(zn[:nX] - X_end, zn[nX] - T, residual, along, lateral ** 2 + vertical ** 2 - radius ** 2)
+        prop, ctt = self.power(X, k)
+        energy = h * (prop + ctt)
+        smooth = h * ca.sumsqr(adot * k["inv_rate"])
+        f = k["w_energy"] * energy + k["w_smooth"] * smooth
+        stage = ca.Function("dock_stage", [z, zn, P], [g, f, energy, smooth], ["z", "zn", "P"],
+                            ["g", "f", "energy", "smoothness"])
+        X, T = zN[:nX], zN[nX]
+        along, lateral, vertical, heading, pitch = self.dock_frame(X, k)
+        centring = (vertical * k["inv_vertical_tol"]) ** 2 + (pitch * k["inv_pitch_tol"]) ** 2
+        terminal = [along]
+        if self.scenario.dof == 6:
+            terminal.append(lateral)
+            centring = centring + (lateral * k["inv_lateral_tol"]) ** 2 + (heading * k["inv_heading_tol"]) ** 2
+        terminal.append(vertical)
+        if self.scenario.dof == 6:
+            terminal.append(heading)
+        terminal += [pitch, self.ground_speed_along(X, c, k, p)]
+        final = ca.Function("dock_final", [zN, P], [ca.vertcat(*terminal), k["w_time"] * T + k["w_centring"] * centring],
+                            ["zN", "P"], ["g", "f"])
+        return stage, final
+
+    def stage_parameters(self, current) -> ca.MX:
+        """The stage functions' parameter vector ``P = [c; p; q]`` for a current ``c`` (MX or numbers)."""
+        return ca.vertcat(current, ca.DM(self.params), ca.DM(self.constant_values()))
+
+    def stage_variables(self, w):
+        """(Z, ZN, zN) of a decision vector: the stages' own variables (stage, N), the next stage's
+        leading ``[X; T]`` ((nX+1), N), and the terminal node (nX+1) (MX or DM)."""
+        lay = self.layout
+        Z = ca.reshape(w[:lay.N * lay.stage], lay.stage, lay.N)
+        zN = w[lay.N * lay.stage:]
+        return Z, ca.horzcat(Z[:lay.nX + 1, 1:], zN), zN
+
+    def derivatives(self) -> dict[str, ca.Function]:
+        """IPOPT's ``grad_f``, ``jac_g`` and ``hess_lag`` from compiled stage derivatives
+        (:func:`ocp.derivatives.nlp_derivatives`), built on first use and kept."""
+        if self._derivatives is None:
+            self._derivatives = nlp_derivatives(self)
+        return self._derivatives
+
+    # ------------------------------------------------------------------ NLP
+    def _build(self) -> None:
+        sc, lay, dyn = self.scenario, self.layout, self.dyn
+        x0, c = ca.MX.sym("x0", dyn.nx), ca.MX.sym("c", dyn.nc)
+        w = ca.MX.sym("w", lay.size)
+        P = self.stage_parameters(c)
+        Z, ZN, zN = self.stage_variables(w)
+        G, F, E, S = self.stage.map(lay.N)(Z, ZN, P)
+        gN, fN = self.final(zN, P)
+        self.nlp = {"x": w, "p": ca.vertcat(x0, c), "f": ca.sum2(F) + fN,
+                    "g": ca.vertcat(w[:dyn.nx] - x0, ca.vec(G), gN)}
+        self.metrics = ca.Function("dock_metrics", [w, c], [zN[lay.nX], ca.sum2(E), ca.sum2(S)], ["w", "c"],
                                    ["T", "energy", "smoothness"])
-        self._bounds()
+        names, low, high = [], [], []
+
+        def add(name, n, lo, hi):
+            names.extend([name] if n == 1 else [f"{name}[{i}]" for i in range(n)])
+            low.extend([lo] * n)
+            high.extend([hi] * n)
+
+        add("initial state", dyn.nx, 0.0, 0.0)
+        for k in range(lay.N):
+            add(f"dynamics of interval {k}", lay.nX, 0.0, 0.0)
+            add(f"final-time copy {k}", 1, 0.0, 0.0)
+            if lay.ncol:
+                add(f"collocation of interval {k}", lay.ncol, 0.0, 0.0)
+            # a start outside the funnel is allowed: the path constraints of node 0 are inactive
+            active = k > 0
+            add(f"dock plane not passed early (node {k})", 1, -ca.inf, 0.0 if active else ca.inf)
+            add(f"funnel (node {k})", 1, -ca.inf, 0.0 if active else ca.inf)
+        term = sc.terminal
+        add("terminal: dock plane reached", 1, 0.0, 0.0)
+        if sc.dof == 6:
+            add("terminal lateral offset", 1, -term["lateral_tol"], term["lateral_tol"])
+        add("terminal vertical offset", 1, -term["vertical_tol"], term["vertical_tol"])
+        if sc.dof == 6:
+            add("terminal heading error", 1, -term["heading_tol"], term["heading_tol"])
+        add("terminal pitch", 1, -term["pitch_tol"], term["pitch_tol"])
+        add("terminal entry speed", 1, term["speed_min"], term["speed_max"])
+        self.g_names = names
+        self.lbg = np.array(low)
+        self.ubg = np.array(high)
+        self.equality = [bool(lo == hi) for lo, hi in zip(low, high, strict=True)]
 
     def _bounds(self) -> None:
         sc, lay, dyn = self.scenario, self.layout, self.dyn

@@ -95,16 +95,25 @@ class Solver:
         apart from a smaller ``mu_init``.
     options : dict, optional
         Extra CasADi/solver options.
+    derivatives : {"compiled", "casadi"}
+        IPOPT only. "compiled" (default): the stage derivatives of :mod:`ocp.derivatives`, compiled to C
+        once per model structure and mapped over the horizon; "casadi": CasADi differentiates the NLP
+        and evaluates it in its virtual machine (no compiler needed, ~5x slower per iteration).
+        FATROP always differentiates the NLP itself.
     """
 
     def __init__(self, problem: DockingProblem, solver: str = "ipopt", warm: bool = False,
-                 options: dict | None = None):
+                 options: dict | None = None, derivatives: str = "compiled"):
         if solver not in ("ipopt", "fatrop"):
             raise ValueError(f"solver must be 'ipopt' or 'fatrop', not {solver!r}")
+        if derivatives not in ("compiled", "casadi"):
+            raise ValueError(f"derivatives must be 'compiled' or 'casadi', not {derivatives!r}")
         self.problem = problem
         self.name = solver
         if solver == "ipopt":
             opts = {**_IPOPT_OPTIONS, **(_WARM if warm else {})}
+            if derivatives == "compiled":
+                opts.update(problem.derivatives())
         else:
             opts = {**_FATROP_OPTIONS, "equality": problem.equality, **({"fatrop.mu_init": 1e-5} if warm else {})}
         opts.update(options or {})

@@ -1,10 +1,10 @@
 """From the SymPy Model to fast numerical code: CasADi functions, generated C, compiled and cached."""
 
-from .build import compile_function
+from .build import compile_function, compile_functions
 from .cache import cache_dir
 from .csource import c_source
 from .generated_model import GeneratedModel, generate
 from .translate import casadi_functions, to_casadi
 
-__all__ = ["casadi_functions", "compile_function", "to_casadi", "generate", "GeneratedModel", "c_source",
+__all__ = ["casadi_functions", "compile_function", "compile_functions", "to_casadi", "generate", "GeneratedModel", "c_source",
            "cache_dir"]

@@ -7,12 +7,18 @@ loads in milliseconds, a changed one is rebuilt.
 from __future__ import annotations
 
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 
 import casadi as ca
+from tqdm.auto import tqdm
 
-from .cache import CFLAGS, CompilerNotFound, cached_library
+from .cache import CFLAGS, CompilerNotFound, cached_library, is_cached
 
-__all__ = ["compile_function", "generate_c", "CFLAGS"]
+__all__ = ["compile_function", "compile_functions", "generate_c", "CFLAGS", "FAST_BUILD_FLAGS"]
+
+#: For very large generated functions (second derivatives: 10^5 instructions), where -O3 costs minutes
+#: of compiler time for a few tens of per cent of run time.
+FAST_BUILD_FLAGS = ("-O1", "-fPIC", "-shared")
 
 
 def generate_c(function: ca.Function) -> str:
@@ -33,7 +39,7 @@ def generate_c(function: ca.Function) -> str:
     return generator.dump()
 
 
-def compile_function(function: ca.Function) -> ca.Function:
+def compile_function(function: ca.Function, flags: tuple[str, ...] = CFLAGS) -> ca.Function:
     """Generate C for ``function``, compile it with ``cc`` (cached) and return the loaded ``casadi.external``.
 
     Falls back to the (slower, equally exact) CasADi virtual machine with a warning when no C
@@ -43,16 +49,51 @@ def compile_function(function: ca.Function) -> ca.Function:
     ----------
     function : casadi.Function
         Any CasADi Function that supports code generation.
+    flags : tuple of str
+        Compiler flags (default :data:`CFLAGS`; :data:`FAST_BUILD_FLAGS` for huge functions).
 
     Returns
     -------
     casadi.Function
         Same name, inputs and outputs, evaluated by the compiled library.
     """
+    return _load(function, generate_c(function), flags)
+
+
+def _load(function: ca.Function, source: str, flags: tuple[str, ...]) -> ca.Function:
     try:
-        library = cached_library(generate_c(function))
+        library = cached_library(source, flags=flags)
     except CompilerNotFound as exc:
         warnings.warn(f"{exc}; using the CasADi virtual machine (slower, same results)", RuntimeWarning,
-                      stacklevel=2)
+                      stacklevel=3)
         return function
     return ca.external(function.name(), str(library))
+
+
+def compile_functions(functions: list[ca.Function], flags: tuple[str, ...] = CFLAGS,
+                      description: str = "compiling") -> list[ca.Function]:
+    """:func:`compile_function` for several functions, two compilers at a time, with a progress bar
+    when anything has to be built (a cache hit is silent).
+
+    Parameters
+    ----------
+    functions : list of casadi.Function
+    flags : tuple of str
+        Compiler flags for all of them.
+    description : str
+        Label of the progress bar.
+
+    Returns
+    -------
+    list of casadi.Function
+        In the order given.
+    """
+    sources = [generate_c(f) for f in functions]
+    missing = sum(not is_cached(source, flags) for source in sources)
+    with ThreadPoolExecutor(max_workers=2) as pool, \
+            tqdm(total=len(functions), desc=description, unit="function", disable=missing == 0) as bar:
+        def build(job):
+            compiled = _load(*job, flags)
+            bar.update()
+            return compiled
+        return list(pool.map(build, zip(functions, sources, strict=True)))

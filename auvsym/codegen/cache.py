@@ -25,7 +25,7 @@ from pathlib import Path
 
 from ..errors import AuvsymError
 
-__all__ = ["GENERATOR_VERSION", "CFLAGS", "CompilerNotFound", "cache_dir", "compiler", "compiler_identity",
+__all__ = ["GENERATOR_VERSION", "CFLAGS", "CompilerNotFound", "cache_dir", "compiler", "compiler_identity", "is_cached",
            "cache_key", "cached_library", "entry_is_valid"]
 
 #: Bumped whenever the generated code or its build changes in a way the C text does not capture.
@@ -102,13 +102,15 @@ def compiler_identity() -> str:
     return _identity(compiler())
 
 
-def cache_key(source: str) -> str:
+def cache_key(source: str, flags: tuple[str, ...] = CFLAGS) -> str:
     """SHA-256 over the C source, generator version, compiler identity and flags.
 
     Parameters
     ----------
     source : str
         Complete C translation unit.
+    flags : tuple of str
+        Compiler flags (default :data:`CFLAGS`).
 
     Returns
     -------
@@ -121,7 +123,7 @@ def cache_key(source: str) -> str:
         The compiler is not on the PATH.
     """
     digest = hashlib.sha256()
-    for part in (source, GENERATOR_VERSION, compiler_identity(), " ".join(CFLAGS + _LIBS)):
+    for part in (source, GENERATOR_VERSION, compiler_identity(), " ".join(flags + _LIBS)):
         digest.update(part.encode("utf-8"))
         digest.update(b"\0")
     return digest.hexdigest()
@@ -155,7 +157,32 @@ def entry_is_valid(entry: Path, key: str) -> bool:
         return False
 
 
-def cached_library(source: str, root: Path | None = None) -> Path:
+def is_cached(source: str, flags: tuple[str, ...] = CFLAGS, root: Path | None = None) -> bool:
+    """True if :func:`cached_library` would load ``source`` without compiling it.
+
+    Parameters
+    ----------
+    source : str
+        Complete C translation unit.
+    flags : tuple of str
+        Compiler flags.
+    root : Path, optional
+        Cache folder; default :func:`cache_dir`.
+
+    Returns
+    -------
+    bool
+        False also without a C compiler.
+    """
+    try:
+        key = cache_key(source, flags)
+    except CompilerNotFound:
+        return False
+    root = Path(root) if root is not None else cache_dir()
+    return entry_is_valid(root / key[:2] / key, key)
+
+
+def cached_library(source: str, root: Path | None = None, flags: tuple[str, ...] = CFLAGS) -> Path:
     """Path of the shared library compiled from ``source``, building it into the cache if needed.
 
     Parameters
@@ -164,6 +191,8 @@ def cached_library(source: str, root: Path | None = None) -> Path:
         Complete C translation unit.
     root : Path, optional
         Cache folder; default :func:`cache_dir`.
+    flags : tuple of str
+        Compiler flags (default :data:`CFLAGS`; they must include ``-fPIC -shared``).
 
     Returns
     -------
@@ -178,14 +207,14 @@ def cached_library(source: str, root: Path | None = None) -> Path:
         If the compiler rejects the source (its message is included).
     """
     root = Path(root) if root is not None else _writable(cache_dir())
-    key = cache_key(source)
+    key = cache_key(source, flags)
     entry = root / key[:2] / key
     for _ in range(3):
         if entry_is_valid(entry, key):
             return entry / _LIBRARY
         if entry.exists():
             _discard(entry)
-        _build(entry, key, source)
+        _build(entry, key, source, flags)
     if entry_is_valid(entry, key):
         return entry / _LIBRARY
     raise AuvsymError(f"cache entry {entry} keeps failing its checksums; delete it or set AUVSYM_CACHE_DIR")
@@ -214,17 +243,17 @@ def _discard(entry: Path) -> None:
     shutil.rmtree(trash, ignore_errors=True)
 
 
-def _build(entry: Path, key: str, source: str) -> None:
+def _build(entry: Path, key: str, source: str, flags: tuple[str, ...]) -> None:
     entry.parent.mkdir(parents=True, exist_ok=True)
     work = Path(tempfile.mkdtemp(prefix=f".build-{key[:12]}-", dir=entry.parent))
     try:
         (work / _SOURCE).write_text(source, encoding="utf-8")
-        command = [compiler(), *CFLAGS, str(work / _SOURCE), "-o", str(work / _LIBRARY), *_LIBS]
+        command = [compiler(), *flags, str(work / _SOURCE), "-o", str(work / _LIBRARY), *_LIBS]
         run = subprocess.run(command, capture_output=True, text=True, check=False)
         if run.returncode != 0:
             raise AuvsymError(f"C compiler failed ({' '.join(command)}):\n{run.stderr.strip()}")
         manifest = {"key": key, "generator_version": GENERATOR_VERSION, "compiler": compiler_identity(),
-                    "flags": list(CFLAGS + _LIBS), "source_sha256": _sha256_file(work / _SOURCE),
+                    "flags": list(flags + _LIBS), "source_sha256": _sha256_file(work / _SOURCE),
                     "library_sha256": _sha256_file(work / _LIBRARY)}
         with open(work / _MANIFEST, "w", encoding="utf-8") as handle:
             json.dump(manifest, handle, indent=1)

@@ -1,0 +1,120 @@
+"""The NLP's derivatives from one stage: compiled once, mapped over the horizon.
+
+The constraints and cost of :class:`~ocp.problem.DockingProblem` are the stage function mapped over
+``N`` stages plus a terminal function; the next stage's variables enter a stage only linearly (the
+continuity gaps). So the constraint Jacobian is block banded, the Lagrangian Hessian is block diagonal
+(one block per stage, the exact structure FATROP and acados exploit), and the derivatives of one stage
+give those of the whole problem. This module builds each stage's gradient, Jacobian and Lagrangian
+Hessian as SX functions, compiles them to C once (:func:`auvsym.codegen.compile_functions`, cached by
+hash; every scenario number is an input, so one library serves every scenario with the same model and
+transcription) and assembles IPOPT's ``grad_f``, ``jac_g`` and ``hess_lag`` from mapped calls.
+
+Why: the exact Hessian through the RK4 sub-steps is ~10^5 instructions per interval; evaluated in
+CasADi's virtual machine it dominates the solve (OCP_NOTES; here ~7x slower than the compiled code),
+while compiling the N-fold unrolled NLP instead takes minutes.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+
+from auvsym.codegen import compile_functions
+from auvsym.codegen.build import FAST_BUILD_FLAGS
+
+__all__ = ["stage_derivatives", "nlp_derivatives"]
+
+
+def stage_derivatives(stage: ca.Function, final: ca.Function) -> dict[str, ca.Function]:
+    """The SX derivative functions of one stage and of the terminal node.
+
+    Parameters
+    ----------
+    stage : casadi.Function
+        ``(z, zn, P) -> (g, f, ...)`` with ``g`` affine in ``zn`` (see :mod:`ocp.problem`).
+    final : casadi.Function
+        ``(zN, P) -> (g, f)``.
+
+    Returns
+    -------
+    dict of casadi.Function
+        ``stage_grad (z, P) -> (f, df/dz)``, ``stage_jac (z, zn, P) -> (g, dg/d[z; zn])``,
+        ``stage_hess (z, P, sigma, lam) -> triu(d2(sigma f + lam' g)/dz2)`` and the same three for the
+        terminal node (``final_grad``, ``final_jac``, ``final_hess``, without ``zn``).
+    """
+    z, zn, P = (ca.SX.sym(stage.name_in(i), stage.sparsity_in(i)) for i in range(3))
+    g, f = stage(z, zn, P)[:2]
+    g_at_zero = stage(z, ca.DM.zeros(zn.shape), P)[0]  # same Hessian: zn enters g affinely
+    zN = ca.SX.sym("zN", final.sparsity_in(0))
+    gN, fN = final(zN, P)
+    sigma = ca.SX.sym("sigma")
+    lam, lamN = ca.SX.sym("lam", g.numel()), ca.SX.sym("lamN", gN.numel())
+
+    def hessian(lagrangian, x):
+        return ca.triu(ca.hessian(lagrangian, x)[0])
+
+    return {
+        "stage_grad": ca.Function("dock_stage_grad", [z, P], [f, ca.gradient(f, z)], ["z", "P"], ["f", "grad"]),
+        "stage_jac": ca.Function("dock_stage_jac", [z, zn, P], [g, ca.jacobian(g, ca.vertcat(z, zn))],
+                                 ["z", "zn", "P"], ["g", "jac"]),
+        "stage_hess": ca.Function("dock_stage_hess", [z, P, sigma, lam], [hessian(sigma * f + ca.dot(lam, g_at_zero), z)],
+                                  ["z", "P", "sigma", "lam"], ["hess"]),
+        "final_grad": ca.Function("dock_final_grad", [zN, P], [fN, ca.gradient(fN, zN)], ["zN", "P"], ["f", "grad"]),
+        "final_jac": ca.Function("dock_final_jac", [zN, P], [gN, ca.jacobian(gN, zN)], ["zN", "P"], ["g", "jac"]),
+        "final_hess": ca.Function("dock_final_hess", [zN, P, sigma, lamN], [hessian(sigma * fN + ca.dot(lamN, gN), zN)],
+                                  ["zN", "P", "sigma", "lam"], ["hess"]),
+    }
+
+
+def nlp_derivatives(problem, compiled: bool = True) -> dict[str, ca.Function]:
+    """IPOPT's derivative functions of ``problem``'s NLP, assembled from mapped stage derivatives.
+
+    Parameters
+    ----------
+    problem : ocp.problem.DockingProblem
+    compiled : bool
+        Compile the stage derivatives to C (default; the first build of a model structure takes ~20 s,
+        later ones load from the cache). False evaluates them in CasADi's virtual machine.
+
+    Returns
+    -------
+    dict of casadi.Function
+        ``{"grad_f": (x, p) -> (f, grad_f_x), "jac_g": (x, p) -> (g, jac_g_x),
+        "hess_lag": (x, p, lam_f, lam_g) -> triu_hess_gamma_x_x}``: pass them as nlpsol options.
+    """
+    functions = stage_derivatives(problem.stage, problem.final)
+    if compiled:
+        loaded = compile_functions(list(functions.values()), FAST_BUILD_FLAGS,
+                                   description="compiling the docking stage derivatives (cached)")
+        functions = dict(zip(functions, loaded, strict=True))
+    return _assemble(problem, functions)
+
+
+def _assemble(problem, d: dict[str, ca.Function]) -> dict[str, ca.Function]:
+    lay, nx = problem.layout, problem.dyn.nx
+    N, S, width = lay.N, lay.stage, lay.stage + lay.nX + 1
+    w, x0, c = ca.MX.sym("w", lay.size), ca.MX.sym("x0", nx), ca.MX.sym("c", problem.dyn.nc)
+    p = ca.vertcat(x0, c)
+    P = problem.stage_parameters(c)
+    Z, ZN, zN = problem.stage_variables(w)
+
+    F, GF = d["stage_grad"].map(N)(Z, P)
+    fN, gfN = d["final_grad"](zN, P)
+    grad_f = ca.Function("nlp_grad_f", [w, p], [ca.sum2(F) + fN, ca.vertcat(ca.vec(GF), gfN)],
+                         ["x", "p"], ["f", "grad_f_x"])
+
+    G, J = d["stage_jac"].map(N)(Z, ZN, P)
+    gN, JN = d["final_jac"](zN, P)
+    m = G.size1()
+    rows = [ca.horzcat(ca.DM.eye(nx), ca.DM(nx, lay.size - nx))]
+    for k, block in enumerate(ca.horzsplit(J, width)):
+        rows.append(ca.horzcat(ca.MX(m, k * S), block, ca.MX(m, lay.size - k * S - width)))
+    rows.append(ca.horzcat(ca.MX(gN.numel(), N * S), JN))
+    jac_g = ca.Function("nlp_jac_g", [w, p], [ca.vertcat(w[:nx] - x0, ca.vec(G), gN), ca.vertcat(*rows)],
+                        ["x", "p"], ["g", "jac_g_x"])
+
+    lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", nx + m * N + gN.numel())
+    H = d["stage_hess"].map(N)(Z, P, lam_f, ca.reshape(lam_g[nx:nx + m * N], m, N))
+    HN = d["final_hess"](zN, P, lam_f, lam_g[nx + m * N:])
+    hess_lag = ca.Function("nlp_hess_l", [w, p, lam_f, lam_g], [ca.diagcat(*ca.horzsplit(H, S), HN)],
+                           ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
+    return {"grad_f": grad_f, "jac_g": jac_g, "hess_lag": hess_lag}
