@@ -6,8 +6,8 @@ continuity gaps). So the constraint Jacobian is block banded, the Lagrangian Hes
 (one block per stage, the exact structure FATROP and acados exploit), and the derivatives of one stage
 give those of the whole problem. This module builds each stage's gradient, Jacobian and Lagrangian
 Hessian as SX functions, compiles them to C once (:func:`auvsym.codegen.compile_functions`, cached by
-hash; every scenario number is an input, so one library serves every scenario with the same model and
-transcription) and assembles IPOPT's ``grad_f``, ``jac_g`` and ``hess_lag`` from mapped calls.
+hash; every scenario number is an input, so one library serves every scenario with the same vehicle,
+model and transcription) and assembles IPOPT's ``grad_f``, ``jac_g`` and ``hess_lag`` from mapped calls.
 
 Why: the exact Hessian through the RK4 sub-steps is ~10^5 instructions per interval; evaluated in
 CasADi's virtual machine it dominates the solve (OCP_NOTES; here ~7x slower than the compiled code),
@@ -56,7 +56,8 @@ def stage_derivatives(stage: ca.Function, final: ca.Function) -> dict[str, ca.Fu
         "stage_grad": ca.Function("dock_stage_grad", [z, P], [f, ca.gradient(f, z)], ["z", "P"], ["f", "grad"]),
         "stage_jac": ca.Function("dock_stage_jac", [z, zn, P], [g, ca.jacobian(g, ca.vertcat(z, zn))],
                                  ["z", "zn", "P"], ["g", "jac"]),
-        "stage_hess": ca.Function("dock_stage_hess", [z, P, sigma, lam], [hessian(sigma * f + ca.dot(lam, g_at_zero), z)],
+        "stage_hess": ca.Function("dock_stage_hess", [z, P, sigma, lam],
+                                  [hessian(sigma * f + ca.dot(lam, g_at_zero), z)],
                                   ["z", "P", "sigma", "lam"], ["hess"]),
         "final_grad": ca.Function("dock_final_grad", [zN, P], [fN, ca.gradient(fN, zN)], ["zN", "P"], ["f", "grad"]),
         "final_jac": ca.Function("dock_final_jac", [zN, P], [gN, ca.jacobian(gN, zN)], ["zN", "P"], ["g", "jac"]),

@@ -2,10 +2,11 @@
 
 Every stage ``k = 0..N-1`` has the same constraints and cost, written once as the SX function
 :attr:`DockingProblem.stage` of its own variables, the first variables of the next stage (which enter
-linearly, through the continuity gaps) and a parameter vector ``P = [c; p; q]`` (current, vehicle
-parameters, scenario constants); the terminal node has :attr:`DockingProblem.final`. The NLP maps them
-over the horizon, so CasADi handles one stage, and :mod:`ocp.derivatives` can differentiate and
-compile one stage for every scenario with the same model and transcription.
+linearly, through the continuity gaps) and a parameter vector ``P = [c; q]`` (current, scenario
+constants; the planning model's vehicle parameters are folded in as numbers, which removes ~40 % of
+the instructions of the stage Hessian); the terminal node has :attr:`DockingProblem.final`. The NLP
+maps them over the horizon, so CasADi handles one stage, and :mod:`ocp.derivatives` differentiates and
+compiles one stage for every scenario with the same vehicle, model and transcription.
 
 Decision variables, stage ``k = 0..N-1``: ``[X_k, T_k, adot_k, Xc_k]`` and then ``[X_N, T_N]``, with
 ``X = [x_r; a]`` the extended state of :mod:`ocp.transcription`, ``T`` the final time carried as a
@@ -194,11 +195,10 @@ class DockingProblem:
         ned = dict(zip(("current_x", "current_y", "current_z"), self.scenario.current_ned, strict=True))
         return np.array([ned[n] for n in self.model.current_names])
 
-    def ground_speed_along(self, X, c, constants=None, params=None):
+    def ground_speed_along(self, X, c, constants=None):
         """Speed over ground along the dock axis [m/s] (SX or DM) at extended state ``X`` in current ``c``."""
         k = self.constants if constants is None else constants
-        p = ca.DM(self.params) if params is None else params
-        xdot = self.dyn.ode(X, ca.DM.zeros(self.dyn.na), c, p)
+        xdot = self.dyn.ode(X, ca.DM.zeros(self.dyn.na), c, ca.DM(self.params))
         vx = xdot[self.index("x")]
         if self.scenario.dof == 6:
             return k["dock_cos"] * vx + k["dock_sin"] * xdot[self.index("y")]
@@ -262,16 +262,16 @@ class DockingProblem:
         lay, dyn = self.layout, self.dyn
         nX, na = dyn.nX, dyn.na
         z, zn, zN = ca.SX.sym("z", lay.stage), ca.SX.sym("zn", nX + 1), ca.SX.sym("zN", nX + 1)
-        c, p = ca.SX.sym("c", dyn.nc), ca.SX.sym("p", dyn.n_params)
+        c = ca.SX.sym("c", dyn.nc)
         q = ca.SX.sym("q", self.constant_values().size)
-        P = ca.vertcat(c, p, q)
+        P = ca.vertcat(c, q)
         k = self._symbolic_constants(q)
         X, T, adot, Xc = z[:nX], z[nX], z[nX + 1:nX + 1 + na], z[nX + 1 + na:]
         h = T * k["inv_N"]
         if self.transcription == "shooting":
-            X_end, residual = shooting_interval(dyn, None, self.substeps)(X, adot, h, c, p), ca.SX(0, 1)
+            X_end, residual = self.interval(X, adot, h, c), ca.SX(0, 1)
         else:
-            X_end, residual = collocation_interval(dyn, None, self.degree)(X, adot, Xc, h, c, p)
+            X_end, residual = collocation_interval(dyn, self.params, self.degree)(X, adot, Xc, h, c)
         along, lateral, vertical, _, _ = self.dock_frame(X, k)
         d = -along
         radius = k["mouth_radius"] + k["tan_alpha"] * d + _FUNNEL_GROWTH * _softplus(d - k["funnel_length"])
@@ -292,14 +292,14 @@ class DockingProblem:
         terminal.append(vertical)
         if self.scenario.dof == 6:
             terminal.append(heading)
-        terminal += [pitch, self.ground_speed_along(X, c, k, p)]
-        final = ca.Function("dock_final", [zN, P], [ca.vertcat(*terminal), k["w_time"] * T + k["w_centring"] * centring],
-                            ["zN", "P"], ["g", "f"])
+        terminal += [pitch, self.ground_speed_along(X, c, k)]
+        cost = k["w_time"] * T + k["w_centring"] * centring
+        final = ca.Function("dock_final", [zN, P], [ca.vertcat(*terminal), cost], ["zN", "P"], ["g", "f"])
         return stage, final
 
     def stage_parameters(self, current) -> ca.MX:
-        """The stage functions' parameter vector ``P = [c; p; q]`` for a current ``c`` (MX or numbers)."""
-        return ca.vertcat(current, ca.DM(self.params), ca.DM(self.constant_values()))
+        """The stage functions' parameter vector ``P = [c; q]`` for a current ``c`` (MX or numbers)."""
+        return ca.vertcat(current, ca.DM(self.constant_values()))
 
     def stage_variables(self, w):
         """(Z, ZN, zN) of a decision vector: the stages' own variables (stage, N), the next stage's

@@ -13,8 +13,7 @@ Two transcriptions of one interval of length ``h``:
 - :func:`collocation_interval`: Legendre collocation of degree ``d``; the collocation states are extra
   variables of the stage, and the interval returns the end state and the collocation residuals.
 
-Both are SX functions (a few thousand instructions), built once and called N times by the problem; the
-vehicle parameters are an input ``p`` (one compiled library per model structure) or folded in as numbers.
+Both are SX functions (a few thousand instructions), built once and called N times by the problem.
 """
 
 from __future__ import annotations
@@ -72,10 +71,6 @@ class ExtendedDynamics:
     def nc(self) -> int:
         return len(self.model.current_names)
 
-    @property
-    def n_params(self) -> int:
-        return self.ode.numel_in(3)
-
     def full_state(self, x_reduced: np.ndarray) -> np.ndarray:
         """Insert the inert states (zeros): shape (..., nx) -> (..., n_model_states)."""
         x_reduced = np.asarray(x_reduced, float)
@@ -119,29 +114,16 @@ def extended_dynamics(model, actuator_scale: dict[str, float]) -> ExtendedDynami
                             actuator_names=tuple(model.actuator_names), actuator_scale=scale, keep=keep, model=model)
 
 
-def _bake(function: ca.Function, params) -> ca.Function:
-    """``function`` with its last input (the vehicle parameters) fixed to the numbers ``params``, or
-    ``function`` itself for ``params=None``. Calling with numbers folds the constant products (fewer
-    instructions)."""
-    if params is None:
-        return function
-    inputs = [ca.SX.sym(function.name_in(i), function.sparsity_in(i)) for i in range(function.n_in() - 1)]
-    outputs = function(*inputs, ca.DM(params))
-    outputs = outputs if isinstance(outputs, tuple) else (outputs,)
-    return ca.Function(function.name(), inputs, list(outputs), function.name_in()[:-1], function.name_out())
+def shooting_interval(dyn: ExtendedDynamics, params: np.ndarray, substeps: int) -> ca.Function:
+    """RK4 over one interval: ``F(X, adot, h, c) -> X_next`` with the vehicle parameters ``params`` fixed.
 
-
-def shooting_interval(dyn: ExtendedDynamics, params: np.ndarray | None, substeps: int) -> ca.Function:
-    """RK4 over one interval: ``F(X, adot, h, c, p) -> X_next``.
-
-    With ``params`` (numbers) the vehicle parameters are folded in and the ``p`` input is dropped:
-    ``F(X, adot, h, c)``.
+    Fixing the parameters as numbers lets CasADi fold the constant products (fewer instructions).
     """
     X = ca.SX.sym("X", dyn.nX)
     adot = ca.SX.sym("adot", dyn.na)
     h = ca.SX.sym("h")
     c = ca.SX.sym("c", dyn.nc)
-    p = ca.SX.sym("p", dyn.n_params)
+    p = ca.DM(params)
 
     def f(state):
         return dyn.ode(state, adot, c, p)
@@ -150,16 +132,14 @@ def shooting_interval(dyn: ExtendedDynamics, params: np.ndarray | None, substeps
     state = X
     for _ in range(substeps):
         state = rk4(f, state, step)
-    F = ca.Function("dock_rk4", [X, adot, h, c, p], [state], ["X", "adot", "h", "c", "p"], ["X_next"])
-    return _bake(F, params)
+    return ca.Function("dock_rk4", [X, adot, h, c], [state], ["X", "adot", "h", "c"], ["X_next"])
 
 
-def collocation_interval(dyn: ExtendedDynamics, params: np.ndarray | None, degree: int) -> ca.Function:
+def collocation_interval(dyn: ExtendedDynamics, params: np.ndarray, degree: int) -> ca.Function:
     """Legendre collocation over one interval.
 
-    ``G(X, adot, Xc, h, c, p) -> (X_next, residual)`` with ``Xc`` the ``degree`` collocation states stacked
-    (shape ``degree * nX``); ``residual`` (same shape) must be zero. With ``params`` (numbers) the vehicle
-    parameters are folded in and the ``p`` input is dropped.
+    ``G(X, adot, Xc, h, c) -> (X_next, residual)`` with ``Xc`` the ``degree`` collocation states stacked
+    (shape ``degree * nX``); ``residual`` (same shape) must be zero.
     """
     tau = np.append(0.0, ca.collocation_points(degree, "legendre"))
     C = np.zeros((degree + 1, degree + 1))
@@ -178,7 +158,7 @@ def collocation_interval(dyn: ExtendedDynamics, params: np.ndarray | None, degre
     Xc = ca.SX.sym("Xc", dyn.nX * degree)
     h = ca.SX.sym("h")
     c = ca.SX.sym("c", dyn.nc)
-    p = ca.SX.sym("p", dyn.n_params)
+    p = ca.DM(params)
     points = [X] + [Xc[j * dyn.nX:(j + 1) * dyn.nX] for j in range(degree)]
     residuals = []
     X_end = D[0] * X
@@ -186,9 +166,8 @@ def collocation_interval(dyn: ExtendedDynamics, params: np.ndarray | None, degre
         slope = sum(C[r, j] * points[r] for r in range(degree + 1))
         residuals.append(h * dyn.ode(points[j], adot, c, p) - slope)
         X_end = X_end + D[j] * points[j]
-    G = ca.Function("dock_collocation", [X, adot, Xc, h, c, p], [X_end, ca.vertcat(*residuals)],
-                    ["X", "adot", "Xc", "h", "c", "p"], ["X_next", "residual"])
-    return _bake(G, params)
+    return ca.Function("dock_collocation", [X, adot, Xc, h, c], [X_end, ca.vertcat(*residuals)],
+                       ["X", "adot", "Xc", "h", "c"], ["X_next", "residual"])
 
 
 def collocation_times(degree: int) -> np.ndarray:

@@ -6,5 +6,5 @@ from .csource import c_source
 from .generated_model import GeneratedModel, generate
 from .translate import casadi_functions, to_casadi
 
-__all__ = ["casadi_functions", "compile_function", "compile_functions", "to_casadi", "generate", "GeneratedModel", "c_source",
-           "cache_dir"]
+__all__ = ["casadi_functions", "compile_function", "compile_functions", "to_casadi", "generate", "GeneratedModel",
+           "c_source", "cache_dir"]
