@@ -28,9 +28,9 @@ def builds(monkeypatch):
     calls = []
     original = cache_module._build
 
-    def counting(entry, key, source):
+    def counting(entry, key, source, flags):
         calls.append(key)
-        return original(entry, key, source)
+        return original(entry, key, source, flags)
 
     monkeypatch.setattr(cache_module, "_build", counting)
     return calls
@@ -71,9 +71,7 @@ def test_changed_option_or_value_decides_rebuild(tmp_path, builds, cavr):
 
 def test_compiler_identity_and_flags_are_in_the_key(monkeypatch, small_source):
     key = cache_key(small_source)
-    monkeypatch.setattr(cache_module, "CFLAGS", ("-O2", "-fPIC", "-shared"))
-    assert cache_key(small_source) != key
-    monkeypatch.setattr(cache_module, "CFLAGS", ("-O3", "-fPIC", "-shared"))
+    assert cache_key(small_source, ("-O1", "-fPIC", "-shared")) != key
     monkeypatch.setattr(cache_module, "compiler_identity", lambda: "another compiler 1.0")
     assert cache_key(small_source) != key
 
@@ -159,9 +157,9 @@ def test_compiler_errors_are_reported(tmp_path):
 def test_losing_the_rename_race_keeps_the_winners_entry(tmp_path, monkeypatch, small_source):
     original = cache_module._build
 
-    def another_process_finishes_first(entry, key, source):
-        original(entry, key, source)  # the other builder renames its folder into place first
-        original(entry, key, source)  # ours then finds the entry taken, and valid
+    def another_process_finishes_first(entry, key, source, flags):
+        original(entry, key, source, flags)  # the other builder renames its folder into place first
+        original(entry, key, source, flags)  # ours then finds the entry taken, and valid
 
     monkeypatch.setattr(cache_module, "_build", another_process_finishes_first)
     library = cached_library(small_source, tmp_path)
