@@ -1,9 +1,11 @@
 """Docking OCP benchmarks (issue 6, D1-D5): cold and warm solve times, iterations, closed-loop errors,
 the Hessian choice, and the seeded Monte-Carlo capture study.
 
-Each problem is solved by the tuned path (autopilot guess, IPOPT/FATROP options of ocp.solve) and by a
-baseline measured in the same run (IPOPT with default options from a straight-line guess); times are
-printed with their ratio. "H" compares IPOPT's exact Hessian with its limited-memory (L-BFGS)
+Each problem is solved by the tuned path (autopilot guess, IPOPT/FATROP options of ocp.solve, IPOPT with
+the compiled stage derivatives of ocp.derivatives), by the same solve with CasADi differentiating the
+whole NLP in its virtual machine, and by a baseline measured in the same run (IPOPT with default options
+and CasADi's derivatives, from a straight-line guess); times are printed with their ratios. The first
+run of a model structure compiles its stage derivatives (~20-40 s, cached); build times exclude it. "H" compares IPOPT's exact Hessian with its limited-memory (L-BFGS)
 approximation on D2 in the same run. "D5" runs the seeded study (``D5_RUNS`` runs, default 40, on
 ``D5_WORKERS`` processes, default 2) and writes ``dock_study_bench.csv`` and its capture map.
 Run: ``PYTHONPATH=. python benchmarks/bench_ocp.py [D1 D2 H D5 ...]``.
@@ -41,6 +43,8 @@ def problems():
 
 
 def run(name, scenario, solver="ipopt"):
+    problem = ocp.DockingProblem(scenario)
+    problem.derivatives()  # compiles (or loads) the stage derivatives: not part of the build time below
     start = time.perf_counter()
     problem = ocp.DockingProblem(scenario)
     tuned = ocp.Solver(problem, solver)
@@ -61,7 +65,12 @@ def run(name, scenario, solver="ipopt"):
           f"CTT duty {duty:.2f}, viol {sol.max_violation:.1e}")
     print(f"{'':32s} TVLQR: {outcome.summary()}")
     if solver == "ipopt":
-        base = ocp.Solver(problem, "ipopt", options=BASELINE_OPTIONS)
+        vm = ocp.Solver(problem, "ipopt", derivatives="casadi").solve(check=False)
+        print(f"{'':32s} same solve, CasADi derivatives in its VM: {vm.solve_time:6.2f} s / {vm.iterations} it -> "
+              f"compiled stage derivatives are {vm.solve_time / sol.solve_time:.1f}x faster "
+              f"({sol.solve_time / max(sol.iterations, 1) * 1e3:.1f} vs "
+              f"{vm.solve_time / max(vm.iterations, 1) * 1e3:.1f} ms per iteration)")
+        base = ocp.Solver(problem, "ipopt", options=BASELINE_OPTIONS, derivatives="casadi")
         b = base.solve(straight_line_guess(problem), check=False)
         print(f"{'':32s} baseline (IPOPT defaults, straight line): {b.status}, {b.solve_time:6.2f} s / "
               f"{b.iterations} it -> tuned is {b.solve_time / sol.solve_time:.1f}x faster, "
@@ -114,7 +123,7 @@ def main(selected):
         run(name, scenario, "fatrop")
         if result and name.startswith("D2 (N = 50"):
             problem, sol = result
-            for speed in (0.1, 0.2):
+            for speed in (0.1, 0.2, 0.3):
                 for angle in (90, 45):
                     c = speed * np.array([math.cos(math.radians(angle)), math.sin(math.radians(angle)), 0.0])
                     plant = make_plant(problem, current=c)
@@ -124,7 +133,9 @@ def main(selected):
                           f"{lqr.radial * 100:6.1f} cm, {math.degrees(lqr.heading):+5.2f} deg; "
                           f"MPC {mpc.radial * 100:5.1f} "
                           f"cm, {math.degrees(mpc.heading):+5.2f} deg ({'captured' if mpc.captured else 'missed'}), "
-                          f"{len(times)} re-solves, median {np.median(times):.3f} s / {int(np.median(its))} it")
+                          f"{len(times)} re-solves, median {np.median(times) * 1e3:.0f} ms / {np.median(its):.0f} it "
+                          f"(max {np.max(times) * 1e3:.0f} ms; per iteration median "
+                          f"{np.median(np.array(times) / np.maximum(its, 1)) * 1e3:.1f} ms)")
     if not selected or "H" in selected:
         hessian_comparison()
     if not selected or "D5" in selected:

@@ -272,6 +272,9 @@ def run_study(scenario: Scenario, runs: int = 200, seed: int = 0, workers: int =
     if runs < 1:
         raise ValueError(f"runs must be at least 1, not {runs}")
     cases = sample_cases(scenario, runs, seed, options)
+    # compile the stage derivatives here once, so parallel workers load them from the cache instead of
+    # all compiling the same library at the same time
+    _problem(scenario)
     if dask_address is not None:
         try:
             from dask.distributed import Client
