@@ -1,14 +1,17 @@
 """Docking OCP benchmarks (issue 6, D1-D5): cold and warm solve times, iterations, closed-loop errors,
-the Hessian choice, and the seeded Monte-Carlo capture study.
+the Hessian choice, the real-time MPC and the seeded Monte-Carlo capture study.
 
-Each problem is solved by the tuned path (autopilot guess, IPOPT/FATROP options of ocp.solve, IPOPT with
-the compiled stage derivatives of ocp.derivatives), by the same solve with CasADi differentiating the
-whole NLP in its virtual machine, and by a baseline measured in the same run (IPOPT with default options
-and CasADi's derivatives, from a straight-line guess); times are printed with their ratios. The first
-run of a model structure compiles its stage derivatives (~20-40 s, cached); build times exclude it. "H" compares IPOPT's exact Hessian with its limited-memory (L-BFGS)
-approximation on D2 in the same run. "D5" runs the seeded study (``D5_RUNS`` runs, default 40, on
-``D5_WORKERS`` processes, default 2) and writes ``dock_study_bench.csv`` and its capture map.
-Run: ``PYTHONPATH=. python benchmarks/bench_ocp.py [D1 D2 H D5 ...]``.
+Each problem is solved by the tuned path (autopilot guess, IPOPT/FATROP options of ocp.solve, IPOPT
+with the compiled stage derivatives of ocp.derivatives), by the same solve with CasADi differentiating
+the whole NLP in its virtual machine, and by a baseline measured in the same run (IPOPT with default
+options and CasADi's derivatives, from a straight-line guess); times are printed with their ratios.
+The first run of a model structure compiles its stage derivatives (~20-40 s, cached); build times
+exclude it. "D3" flies the D2 (N = 50) optimum through cross-currents the plan did not know: TVLQR
+only, a receding-horizon MPC that re-solves with IPOPT, and the real-time iteration (ocp.realtime: one
+HPIPM QP per sample, an IPOPT re-solve when it fails). "H" compares IPOPT's exact Hessian with its
+limited-memory (L-BFGS) approximation on D2 in the same run. "D5" runs the seeded study (``D5_RUNS``
+runs, default 40, on ``D5_WORKERS`` processes, default 2) and writes ``dock_study_bench.csv`` and its
+capture map. Run: ``PYTHONPATH=. python benchmarks/bench_ocp.py [D1 D2 H D5 ...]``.
 """
 
 from __future__ import annotations
@@ -128,14 +131,18 @@ def main(selected):
                     c = speed * np.array([math.cos(math.radians(angle)), math.sin(math.radians(angle)), 0.0])
                     plant = make_plant(problem, current=c)
                     lqr = track_tvlqr(problem, sol, plant)
-                    mpc, times, its = run_mpc(problem, sol, plant, period=1.0)
                     print(f"D3 current {speed} m/s at {angle} deg: TVLQR without replanning "
-                          f"{lqr.radial * 100:6.1f} cm, {math.degrees(lqr.heading):+5.2f} deg; "
-                          f"MPC {mpc.radial * 100:5.1f} "
-                          f"cm, {math.degrees(mpc.heading):+5.2f} deg ({'captured' if mpc.captured else 'missed'}), "
-                          f"{len(times)} re-solves, median {np.median(times) * 1e3:.0f} ms / {np.median(its):.0f} it "
-                          f"(max {np.max(times) * 1e3:.0f} ms; per iteration median "
-                          f"{np.median(np.array(times) / np.maximum(its, 1)) * 1e3:.1f} ms)")
+                          f"{lqr.radial * 100:6.1f} cm, {math.degrees(lqr.heading):+5.2f} deg")
+                    for label, real_time in (("MPC, IPOPT re-solve", False), ("MPC, real-time iteration", True)):
+                        mpc, times, its, resolved = run_mpc(problem, sol, plant, period=1.0, real_time=real_time)
+                        rti = [t for t, r in zip(times, resolved, strict=True) if not r]
+                        detail = (f"median {np.median(rti) * 1e3:.1f} ms / {np.median(its):.0f} QP it, "
+                                  f"{sum(resolved)} fallback re-solves" if real_time else
+                                  f"median {np.median(times) * 1e3:.0f} ms / {np.median(its):.0f} it "
+                                  f"({np.median(np.array(times) / np.maximum(its, 1)) * 1e3:.1f} ms per iteration)")
+                        print(f"{'':32s} {label}: {mpc.radial * 100:5.2f} cm, {math.degrees(mpc.heading):+5.2f} deg "
+                              f"({'captured' if mpc.captured else 'missed'}); {len(times)} re-plans, {detail}, "
+                              f"max {np.max(times) * 1e3:.0f} ms")
     if not selected or "H" in selected:
         hessian_comparison()
     if not selected or "D5" in selected:

@@ -21,7 +21,7 @@ import casadi as ca
 from auvsym.codegen import compile_functions
 from auvsym.codegen.build import FAST_BUILD_FLAGS
 
-__all__ = ["stage_derivatives", "nlp_derivatives"]
+__all__ = ["stage_derivatives", "compiled_stage_derivatives", "nlp_derivatives"]
 
 
 def stage_derivatives(stage: ca.Function, final: ca.Function) -> dict[str, ca.Function]:
@@ -66,6 +66,28 @@ def stage_derivatives(stage: ca.Function, final: ca.Function) -> dict[str, ca.Fu
     }
 
 
+def compiled_stage_derivatives(problem, compiled: bool = True) -> dict[str, ca.Function]:
+    """:func:`stage_derivatives` of ``problem``, compiled to C (cached by hash) unless ``compiled`` is False.
+
+    Parameters
+    ----------
+    problem : ocp.problem.DockingProblem
+    compiled : bool
+        False keeps the SX functions (CasADi's virtual machine).
+
+    Returns
+    -------
+    dict of casadi.Function
+        Same keys as :func:`stage_derivatives`.
+    """
+    functions = stage_derivatives(problem.stage, problem.final)
+    if not compiled:
+        return functions
+    loaded = compile_functions(list(functions.values()), FAST_BUILD_FLAGS,
+                               description="compiling the docking stage derivatives (cached)")
+    return dict(zip(functions, loaded, strict=True))
+
+
 def nlp_derivatives(problem, compiled: bool = True) -> dict[str, ca.Function]:
     """IPOPT's derivative functions of ``problem``'s NLP, assembled from mapped stage derivatives.
 
@@ -82,12 +104,7 @@ def nlp_derivatives(problem, compiled: bool = True) -> dict[str, ca.Function]:
         ``{"grad_f": (x, p) -> (f, grad_f_x), "jac_g": (x, p) -> (g, jac_g_x),
         "hess_lag": (x, p, lam_f, lam_g) -> triu_hess_gamma_x_x}``: pass them as nlpsol options.
     """
-    functions = stage_derivatives(problem.stage, problem.final)
-    if compiled:
-        loaded = compile_functions(list(functions.values()), FAST_BUILD_FLAGS,
-                                   description="compiling the docking stage derivatives (cached)")
-        functions = dict(zip(functions, loaded, strict=True))
-    return _assemble(problem, functions)
+    return _assemble(problem, compiled_stage_derivatives(problem, compiled))
 
 
 def _assemble(problem, d: dict[str, ca.Function]) -> dict[str, ca.Function]:

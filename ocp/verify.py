@@ -13,7 +13,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import casadi as ca
 import numpy as np
@@ -22,7 +22,8 @@ from .problem import DockingProblem
 from .solve import InfeasibleError, Solution, Solver
 from .transcription import shooting_interval
 
-__all__ = ["defects", "DockingOutcome", "track_tvlqr", "tvlqr_gains", "run_mpc", "Plant", "make_plant"]
+__all__ = ["defects", "DockingOutcome", "track_tvlqr", "tvlqr_gains", "tracking_weights", "run_mpc", "Plant",
+           "make_plant"]
 
 _FEEDBACK_PER_INTERVAL = 4
 _RK4_PER_FEEDBACK = 4
@@ -50,17 +51,23 @@ def defects(problem: DockingProblem, solution: Solution) -> np.ndarray:
     return np.array(out)
 
 
+def tracking_weights(problem: DockingProblem) -> tuple[np.ndarray, np.ndarray]:
+    """The tracking weights of the closed loops: ``Q`` (nX, nX) with 1/(5 cm)^2 on positions, 1/(1 deg)^2
+    on angles, 1/(0.1)^2 on velocities (m/s, rad/s), 1 on scaled actuators; ``R = 1/rate_limit^2`` (na, na)."""
+    weights = {"x": 0.05, "y": 0.05, "z": 0.05, "theta": math.radians(1), "psi": math.radians(1)}
+    Q = np.diag([1 / weights.get(n, 0.1) ** 2 for n in problem.dyn.state_names] + [1.0] * problem.dyn.na)
+    return Q, np.diag(1 / problem.rate_limit ** 2)
+
+
 def tvlqr_gains(problem: DockingProblem, solution: Solution, Q=None, R=None, Qf=None) -> np.ndarray:
     """Time-varying LQR gains ``K_k`` (shape (N, na, nX)) for ``adot = adot_k - K_k (X - X_k)``.
 
-    Default weights: 1/(5 cm)^2 on positions, 1/(1 deg)^2 on angles, 1/(0.1)^2 on velocities
-    (m/s, rad/s), 1 on scaled actuators; R = 1/rate_limit^2; Qf = 10 Q.
+    Default weights: :func:`tracking_weights`; Qf = 10 Q.
     """
     dyn = problem.dyn
-    if Q is None:
-        weights = {"x": 0.05, "y": 0.05, "z": 0.05, "theta": math.radians(1), "psi": math.radians(1)}
-        Q = np.diag([1 / weights.get(n, 0.1) ** 2 for n in dyn.state_names] + [1.0] * dyn.na)
-    R = np.diag(1 / problem.rate_limit ** 2) if R is None else R
+    default_Q, default_R = tracking_weights(problem)
+    Q = default_Q if Q is None else Q
+    R = default_R if R is None else R
     Qf = 10 * Q if Qf is None else Qf
     X, adot, c = ca.SX.sym("X", dyn.nX), ca.SX.sym("adot", dyn.na), ca.SX.sym("c", dyn.nc)
     h = solution.T / problem.N
@@ -209,11 +216,17 @@ def track_tvlqr(problem: DockingProblem, solution: Solution, plant: Plant | None
 
 
 def run_mpc(problem: DockingProblem, solution: Solution, plant: Plant | None = None, period: float = 1.0,
-            solver: str = "ipopt", heading_limit: float = math.radians(5), min_horizon: float | None = None):
+            solver: str = "ipopt", heading_limit: float = math.radians(5), min_horizon: float | None = None,
+            real_time: bool = False):
     """Receding-horizon MPC: every ``period`` s re-solve from the measured state (actuators fixed to their
     current values) in the plant's current (measured, e.g. by a DVL), warm-started from the previous
     solution, and apply its rates (with the TVLQR of the new plan between re-solves). Stops re-planning
     when less than ``min_horizon`` s remain (default: the scenario's ``time.min`` plus one period).
+
+    With ``real_time`` each re-plan is one real-time iteration of :class:`ocp.realtime.RealTimeIteration`
+    (track the shifted plan, remaining time fixed, one QP) instead of a re-solve to convergence; a
+    re-plan whose QP fails (e.g. a current the shifted plan cannot absorb at its fixed time) falls back
+    to the full re-solve, and its time counts.
 
     Returns
     -------
@@ -221,14 +234,21 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Plant | None = N
     solve_times : list of float
         Wall time of every re-solve [s].
     iterations : list of int
+        Solver iterations of every re-solve (QP iterations with ``real_time``).
+    resolved : list of bool
+        Whether each re-plan was a full re-solve (always, unless ``real_time``: then the fallbacks).
     """
     plant = make_plant(problem) if plant is None else plant
     min_horizon = problem.scenario.time["min"] + period if min_horizon is None else min_horizon
-    warm = Solver(problem, solver, warm=True)
+    warm = None  # the re-solving solver, built when first needed
+    if real_time:
+        from .realtime import RealTimeIteration  # verify is imported by realtime
+
+        rti = RealTimeIteration(problem)
     plan = solution
     X = solution.X[0].copy()
     times, states = [0.0], [X.copy()]
-    t, solve_times, iterations = 0.0, [], []
+    t, solve_times, iterations, resolved = 0.0, [], [], []
     while True:
         gains = tvlqr_gains(problem, plan)
         h = plan.T / problem.N / _FEEDBACK_PER_INTERVAL
@@ -246,18 +266,37 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Plant | None = N
         if plan.T <= min_horizon or problem.dock_frame(X)[0] >= 0:
             break
         shifted = _shift(problem, plan, steps * h)
-        try:
-            plan = warm.solve(shifted, x0=X[:problem.dyn.nx], a0=X[problem.dyn.nx:], current=plant.current)
-        except InfeasibleError:  # keep flying the old plan's tail if a re-solve fails
-            plan = shifted
+        nx = problem.dyn.nx
+        step = rti.step(shifted.w, shifted.w, X[:nx], X[nx:], plant.current, shifted.T) if real_time else None
+        if step is not None and step.success:
+            plan = _plan(problem, shifted, step.w, step.time, step.qp_iterations)
+        else:
+            warm = Solver(problem, solver, warm=True) if warm is None else warm
+            try:
+                plan = warm.solve(shifted, x0=X[:nx], a0=X[nx:], current=plant.current)
+                elapsed = plan.solve_time
+            except InfeasibleError as exc:  # keep flying the old plan's tail if a re-solve fails
+                plan, elapsed = shifted, exc.solution.solve_time
+            if step is not None:
+                elapsed += step.time
+            plan = replace(plan, solve_time=elapsed)
         solve_times.append(plan.solve_time)
         iterations.append(plan.iterations)
+        resolved.append(step is None or not step.success)
     while problem.dock_frame(X)[0] < 0 and t < solution.T + _OVERRUN:
         X = _clip_actuators(problem, np.array(plant.step(X, np.zeros(problem.dyn.na), h, plant.current)).ravel())
         t += h
         times.append(t)
         states.append(X.copy())
-    return _outcome(problem, np.array(times), np.array(states), plant.current, heading_limit), solve_times, iterations
+    outcome = _outcome(problem, np.array(times), np.array(states), plant.current, heading_limit)
+    return outcome, solve_times, iterations, resolved
+
+
+def _plan(problem, previous: Solution, w: np.ndarray, solve_time: float, iterations: int) -> Solution:
+    """A :class:`Solution` for the decision vector ``w`` of a real-time iteration (statistics of ``previous``)."""
+    X, T, adot, _ = problem.layout.split(w)
+    return replace(previous, w=w, X=X, adot=adot, T=T, t=np.linspace(0, T, problem.N + 1), success=True,
+                   status="real-time iteration", iterations=iterations, solve_time=solve_time, max_violation=np.nan)
 
 
 def _shift(problem, plan: Solution, elapsed: float) -> Solution:

@@ -170,7 +170,7 @@ def test_mpc_replans_for_an_unplanned_current(solutions):
     problem, sol = solutions["shooting", "ipopt"]
     plant = verify.make_plant(problem, current=[0.1, 0.0])  # along the axis: pushes the vehicle in faster
     tracked = verify.track_tvlqr(problem, sol, plant)
-    mpc, solve_times, _ = verify.run_mpc(problem, sol, plant, period=2.0)
+    mpc, solve_times, _, _ = verify.run_mpc(problem, sol, plant, period=2.0)
     assert mpc.captured and solve_times
     assert abs(mpc.speed - 0.3) < abs(tracked.speed - 0.3)
 

@@ -1,0 +1,177 @@
+"""Real-time iteration (RTI) tracking MPC: one Gauss-Newton SQP step per sample, its QP solved by HPIPM.
+
+A full re-solve (:func:`ocp.verify.run_mpc`) runs IPOPT to convergence on the economic objective at
+every sample. The real-time iteration (Diehl, Bock and Schloeder, 2005) instead takes one SQP step per
+sample of a *tracking* problem: stay close to the reference (the optimal plan, shifted to the present)
+in the weights of :func:`ocp.verify.tracking_weights`, from the measured state and actuators, in the
+measured current, with the remaining time fixed, subject to the same dynamics, funnel and terminal
+tolerances. For a least-squares cost the Gauss-Newton Hessian is the cost's own (constant) Hessian and
+a good approximation of the Lagrangian's, so no second derivatives are evaluated: one step costs the
+compiled, mapped stage Jacobians of :mod:`ocp.derivatives` and one QP.
+
+The QP is solved by HPIPM (CasADi's ``conic`` interface), a Riccati-based interior-point method that
+exploits the stage structure. It is laid out as HPIPM requires: variables ``[x_0 u_0 ... x_N]`` with
+``x_k = [X_k; T_k]``, ``u_k = adot_k``; constraints ``[gap_0 path_0 gap_1 path_1 ... path_N]`` with
+``-I`` on the next state. Shooting transcription only (collocation states would be QP controls).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .derivatives import compiled_stage_derivatives
+from .problem import DockingProblem
+from .verify import tracking_weights
+
+__all__ = ["RealTimeIteration", "RTIStep"]
+
+_REGULARISATION = 1e-6  # on the final-time entries, which carry no weight (T is fixed by a bound)
+_QP_INFINITY = 1e4  # HPIPM sees bounds as numbers: +-1e4 on a step is unbounded here, and keeps it well scaled
+_TERMINAL_WEIGHT = 10.0  # Qf = 10 Q, as the TVLQR
+_QP_ITERATIONS = 50  # HPIPM stops at 15 by default; the re-plans of the D3 problems take 9-25
+
+
+@dataclass(frozen=True)
+class RTIStep:
+    """One real-time iteration.
+
+    Attributes
+    ----------
+    w : numpy.ndarray
+        The new decision vector (see :class:`ocp.problem.StageLayout`).
+    time : float
+        Wall time of the iteration: QP data (compiled derivatives) and QP solve [s].
+    qp_iterations : int
+        HPIPM's interior-point iterations.
+    success : bool
+        HPIPM converged and the new iterate's dynamics gaps are below ``RealTimeIteration.max_gap``.
+    status : str
+        HPIPM's return status.
+    step : float
+        Largest entry of the step, in the decision vector's units.
+    """
+
+    w: np.ndarray
+    time: float
+    qp_iterations: int
+    success: bool
+    status: str
+    step: float
+
+
+class RealTimeIteration:
+    """The RTI scheme of one problem: the QP data function and the HPIPM solver, built once.
+
+    Parameters
+    ----------
+    problem : DockingProblem
+        A shooting transcription.
+    Q, R : numpy.ndarray, optional
+        Tracking weights on the extended state (nX, nX) and on the actuator rates (na, na); default
+        :func:`ocp.verify.tracking_weights`.
+    max_gap : float
+        Largest dynamics gap (nonlinear, at the new iterate; m, rad, m/s, scaled actuator units) of a
+        step that counts as a success: a converged QP whose linearisation was poor is refused rather
+        than flown.
+    """
+
+    def __init__(self, problem: DockingProblem, Q: np.ndarray | None = None, R: np.ndarray | None = None,
+                 max_gap: float = 0.05):
+        if problem.transcription != "shooting":
+            raise ValueError("the real-time iteration needs the shooting transcription (collocation states "
+                             "would be QP controls without curvature)")
+        self.problem = problem
+        d = compiled_stage_derivatives(problem)
+        lay, nx, na = problem.layout, problem.dyn.nx, problem.dyn.na
+        N, S, nX = lay.N, lay.stage, lay.nX
+        default_Q, default_R = tracking_weights(problem)
+        Q = default_Q if Q is None else np.asarray(Q, float)
+        R = default_R if R is None else np.asarray(R, float)
+        stage_weight = ca.diagcat(ca.DM(Q), _REGULARISATION, ca.DM(R))
+        hessian = ca.diagcat(*[stage_weight] * N, ca.DM(_TERMINAL_WEIGHT * Q), _REGULARISATION)
+        w, w_ref = ca.MX.sym("w", lay.size), ca.MX.sym("w_ref", lay.size)
+        x0, a0 = ca.MX.sym("x0", nx), ca.MX.sym("a0", na)
+        c, T = ca.MX.sym("c", problem.dyn.nc), ca.MX.sym("T")
+        P = problem.stage_parameters(c)
+        Z, ZN, zN = problem.stage_variables(w)
+        G, J = d["stage_jac"].map(N)(Z, ZN, P)
+        g_N, J_N = d["final_jac"](zN, P)
+        self.max_gap = max_gap
+        self._max_gap = ca.Function("dock_rti_max_gap", [w, c], [ca.mmax(ca.fabs(G[:nX + 1, :]))], ["w", "c"],
+                                    ["gap"])
+        m, gap, width = G.size1(), nX + 1, S + nX + 1
+        lbg, ubg = problem.lbg, problem.ubg
+        rows, low, high, ng = [], [], [], []
+        for k, block in enumerate(ca.horzsplit(J, width)):
+            stage = ca.horzcat(ca.MX(m, k * S), block, ca.MX(m, lay.size - k * S - width))
+            first = nx + k * m  # the stage's first row in the NLP's g (after the initial-state rows)
+            rows.append(-stage[:gap, :])  # X_{k+1} - F(z_k) = 0, written F(z_k) - X_{k+1} = 0 (-I on x_{k+1})
+            low.append(G[:gap, k])
+            high.append(G[:gap, k])
+            if k == 0:  # node 0's path constraints are inactive (see ocp.problem)
+                ng.append(0)
+                continue
+            rows.append(stage[gap:, :])
+            low.append(ca.DM(lbg[first + gap:first + m]) - G[gap:, k])
+            high.append(ca.DM(ubg[first + gap:first + m]) - G[gap:, k])
+            ng.append(m - gap)
+        rows.append(ca.horzcat(ca.MX(g_N.numel(), N * S), J_N))
+        low.append(ca.DM(lbg[-g_N.numel():]) - g_N)
+        high.append(ca.DM(ubg[-g_N.numel():]) - g_N)
+        ng.append(g_N.numel())
+        A = ca.vertcat(*rows)
+        # the measured state, the actuators' present values and the remaining time are fixed by bounds
+        lbx, ubx = ca.DM(problem.lbx), ca.DM(problem.ubx)
+        fixed = ca.vertcat(x0, a0, T)
+        lbx = ca.vertcat(fixed, lbx[nX + 1:]) - w
+        ubx = ca.vertcat(fixed, ubx[nX + 1:]) - w
+        # (HPIPM crashes when called inside an MX Function here, so the QP data and the QP are two calls)
+        self._hessian = hessian
+        self._data = ca.Function("dock_rti_qp_data", [w, w_ref, x0, a0, c, T],
+                                 [ca.mtimes(hessian, w - w_ref), A, ca.vertcat(*low), ca.vertcat(*high), lbx, ubx],
+                                 ["w", "w_ref", "x0", "a0", "c", "T"], ["g", "a", "lba", "uba", "lbx", "ubx"])
+        # HPIPM's "speed_abs" mode: absolute tolerances, fewest iterations (9 against 13-15 in the other
+        # modes on the default scenario, steps within 1e-3 of the "balance" mode's)
+        options = {"N": N, "nx": [gap] * (N + 1), "nu": [na] * N + [0], "ng": ng, "print_time": False,
+                   "error_on_fail": False, "inf": _QP_INFINITY,
+                   "hpipm": {"mode": "speed_abs", "iter_max": _QP_ITERATIONS}}
+        self._qp = ca.conic("dock_rti_qp", "hpipm", {"h": hessian.sparsity(), "a": A.sparsity()}, options)
+
+    def step(self, w: np.ndarray, reference: np.ndarray, x0: np.ndarray, a0: np.ndarray, current: np.ndarray,
+             T: float) -> RTIStep:
+        """One real-time iteration from the decision vector ``w``.
+
+        Parameters
+        ----------
+        w : numpy.ndarray, shape (layout.size,)
+            The linearisation point: the previous iterate, shifted to the present.
+        reference : numpy.ndarray, shape (layout.size,)
+            The plan to track, shifted to the present (often the same as ``w``).
+        x0 : numpy.ndarray, shape (nx,)
+            Measured reduced state (NED, body velocities).
+        a0 : numpy.ndarray, shape (na,)
+            Present actuator values (scaled units).
+        current : numpy.ndarray, shape (nc,)
+            Measured ocean current [m/s] (NED).
+        T : float
+            Remaining time to the dock [s] (fixed in this step).
+
+        Returns
+        -------
+        RTIStep
+        """
+        start = time.perf_counter()
+        data = self._data(w, reference, x0, a0, current, T)
+        result = self._qp(h=self._hessian, **dict(zip(("g", "a", "lba", "uba", "lbx", "ubx"), data, strict=True)))
+        step = np.array(result["x"]).ravel()
+        stats = self._qp.stats()
+        w_next = np.asarray(w, float) + step
+        success = bool(stats.get("success")) and np.all(np.isfinite(w_next)) \
+            and float(self._max_gap(w_next, current)) <= self.max_gap
+        return RTIStep(w=w_next, time=time.perf_counter() - start, qp_iterations=int(stats.get("iter_count", -1)),
+                       success=bool(success), status=str(stats.get("return_status", "")),
+                       step=float(np.max(np.abs(step))))
