@@ -4,7 +4,8 @@
 :mod:`auvsym.codegen.csource` compiled once into the hash-keyed cache (or the CasADi virtual machine
 with a warning when there is no compiler). Single evaluations go through CasADi function buffers bound
 once (~0.1 us of Python overhead instead of ~50 us for a plain call); a rollout runs all its steps in
-one C call.
+one C call. :func:`generated` keeps one parametric instance per Model: the rollout that the
+open-loop simulations of the toolkit (identification, synthetic logs, linear-design checks) share.
 """
 
 from __future__ import annotations
@@ -25,9 +26,12 @@ from .functions import FUNCTION_NAMES
 if TYPE_CHECKING:
     from ..model import Model
 
-__all__ = ["GeneratedModel", "generate"]
+__all__ = ["GeneratedModel", "generate", "generated"]
 
 _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
+#: Consecutive steps this close (relative) to the first of their run share one compiled rollout call:
+#: sample times that are uniform up to floating-point rounding (``np.diff(np.arange(n) * 0.1)``).
+_STEP_REL_TOL = 1e-9
 
 
 def generate(model: Model, baked: bool = False, param_values: ArrayLike | None = None,
@@ -63,6 +67,28 @@ def generate(model: Model, baked: bool = False, param_values: ArrayLike | None =
         No C compiler: the functions run on the CasADi virtual machine (slower, same results).
     """
     return GeneratedModel(model, c_source(model, baked=baked, param_values=param_values), baked, cache)
+
+
+def generated(model: Model) -> GeneratedModel:
+    """The parametric :class:`GeneratedModel` of ``model``, generated once and kept on the model.
+
+    Parameters
+    ----------
+    model : Model
+        From :func:`auvsym.build_model`.
+
+    Returns
+    -------
+    GeneratedModel
+        ``generate(model)`` (default cache), built on the first call for this model
+        (:meth:`auvsym.model.Model.memo`) and shared by every later caller.
+
+    Warns
+    -----
+    RuntimeWarning
+        No C compiler (first call only): the functions run on the CasADi virtual machine.
+    """
+    return model.memo(("generated_model",), lambda: generate(model))
 
 
 class GeneratedModel:
@@ -245,8 +271,13 @@ class GeneratedModel:
         self._step[1]()
         return self._x_next.copy()
 
-    def rollout(self, x0: ArrayLike, U: ArrayLike, p: ArrayLike | None = None, dt: float = 0.01) -> np.ndarray:
-        """Open-loop simulation: ``len(U)`` RK4 steps of ``dt`` [s] in one compiled call.
+    def rollout(self, x0: ArrayLike, U: ArrayLike, p: ArrayLike | None = None,
+                dt: float | ArrayLike = 0.01) -> np.ndarray:
+        """Open-loop simulation: ``len(U)`` RK4 steps, inputs held over each step, in compiled calls.
+
+        Steps of one length run in one C call (the step's constants evaluated once); with one length
+        per step, each run of consecutive steps that agree to 1e-9 relative (rounding of logged
+        sample times) is one call with the run's mean step, which keeps the time at the end of the run.
 
         Parameters
         ----------
@@ -256,18 +287,18 @@ class GeneratedModel:
             Input held over step ``k`` in row ``k``.
         p : array_like, shape (n_p,), optional
             Parameters; default the model's vehicle values (omit when baked).
-        dt : float
-            Step [s].
+        dt : float or array_like, shape (N,)
+            Step [s], > 0: one for every step, or the length of each step (e.g. ``np.diff(time)``).
 
         Returns
         -------
         ndarray, shape (N + 1, n_x)
-            States at t = 0, dt, ..., N dt; row 0 is ``x0``.
+            States at the step boundaries (t = 0, dt, ..., N dt for one step length); row 0 is ``x0``.
 
         Raises
         ------
         ValueError
-            Wrong shapes, ``p`` given to a baked build, or ``dt`` not positive.
+            Wrong shapes, ``p`` given to a baked build, or a step that is not positive.
         RuntimeError
             The compiled rollout returned a non-zero status.
         """
@@ -276,18 +307,23 @@ class GeneratedModel:
         if U.ndim != 2 or U.shape[1] != self.n_u:
             raise ValueError(f"U must have shape (N, {self.n_u}) (one row of inputs per step), got {U.shape}")
         p = np.ascontiguousarray(self._params(p))
-        dt = _positive(dt)
         X = np.empty((U.shape[0] + 1, self.n_x))
+        X[0] = x0
+        for start, stop, h in _runs(dt, U.shape[0]):
+            self._rollout_run(X[start:stop + 1], U[start:stop], p, h)
+        return X
+
+    def _rollout_run(self, X: np.ndarray, U: np.ndarray, p: np.ndarray, dt: float) -> None:
+        """``len(U)`` steps of ``dt`` from ``X[0]``, written into the following rows of ``X`` (contiguous views)."""
         if self._rollout_c is None:
-            X[0] = x0
             for k in range(U.shape[0]):
                 X[k + 1] = self.step(X[k], U[k], None if self.baked else p, dt)
-            return X
-        status = self._rollout_c(x0.ctypes.data_as(_DOUBLE_P), U.ctypes.data_as(_DOUBLE_P),
-                                 p.ctypes.data_as(_DOUBLE_P), dt, U.shape[0], X.ctypes.data_as(_DOUBLE_P))
+            return
+        start = X.ctypes.data_as(_DOUBLE_P)  # the C loop copies x0 = X[0] onto itself first: harmless
+        status = self._rollout_c(start, U.ctypes.data_as(_DOUBLE_P), p.ctypes.data_as(_DOUBLE_P), dt, U.shape[0],
+                                 start)
         if status:
             raise RuntimeError(f"{self.source.prefix}_rollout failed (status {status})")
-        return X
 
     def __repr__(self) -> str:
         where = self.library if self.library is not None else "CasADi virtual machine"
@@ -299,6 +335,33 @@ def _vector(value, size, name) -> np.ndarray:
     if array.shape != (size,):
         raise ValueError(f"{name} must have {size} entries, got shape {np.shape(value)}")
     return array
+
+
+def _runs(dt, n_steps: int) -> list[tuple[int, int, float]]:
+    """``(start, stop, step)`` for each run of steps ``start .. stop - 1`` of (nearly) one length [s]."""
+    steps = np.asarray(dt, dtype=float)
+    if steps.ndim == 0:
+        return [(0, n_steps, _positive(steps))]
+    if steps.shape != (n_steps,):
+        raise ValueError(f"dt must be one step [s] or one per row of U ({n_steps}), got shape {steps.shape}")
+    bad = np.flatnonzero(~(steps > 0))
+    if bad.size:
+        raise ValueError(f"dt must be positive numbers of seconds, got {steps[bad[0]]} at step {bad[0]}")
+    runs, start = [], 0
+    while start < n_steps:
+        # Galloping search for the first step outside the tolerance: linear in n_steps however the runs fall.
+        first, stop, width = steps[start], start + 1, 1
+        while stop < n_steps:
+            window = steps[stop:stop + width]
+            outside = np.flatnonzero(np.abs(window - first) > _STEP_REL_TOL * first)
+            if outside.size:
+                stop += int(outside[0])
+                break
+            stop += window.size
+            width *= 2
+        runs.append((start, stop, float(steps[start:stop].mean())))
+        start = stop
+    return runs
 
 
 def _positive(dt) -> float:

@@ -1,53 +1,21 @@
-"""Open-loop rollouts of a Model on logged inputs (RK4 per sample interval, zero-order hold), in CasADi.
+"""Open-loop rollouts of a Model on logged inputs (RK4 per sample interval, zero-order hold).
 
 Used to predict a log for validation, to make synthetic missions for tests and benchmarks, and by
-the single-shooting baseline. One CasADi call per rollout (``mapaccum``), no Python loop per step.
+the single-shooting baseline. They run on the model's shared compiled rollout
+(:meth:`auvsym.codegen.generated_model.GeneratedModel.rollout`); the functions here only translate
+the log layout (one column per sample, sample times) to it.
 """
 
 from __future__ import annotations
 
-import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..codegen.functions import rk4
-from ..codegen.translate import CasadiModel
+from ..codegen.generated_model import generated
 from ..model import Model
 from .log import MissionLog
 
-__all__ = ["rk4_step", "input_matrix", "initial_state", "rollout", "rollout_with_resets", "simulate_log"]
-
-
-def _cached(kind: str, model: Model, *args):
-    """The CasADi Function ``kind`` of ``model``, built once per model (see :meth:`Model.memo`)."""
-    builder = {"step": _build_rk4_step, "rollout": _build_rollout, "resets": _build_resets}[kind]
-    return model.memo(("ident", kind, *args), lambda: builder(model, *args))
-
-
-def rk4_step(model: Model) -> ca.Function:
-    """One classical RK4 step of ``model`` as a CasADi Function (memoised per model).
-
-    Parameters
-    ----------
-    model : Model
-        From :func:`auvsym.build_model`.
-
-    Returns
-    -------
-    casadi.Function
-        ``step(x, u, h, p) -> x_next``, shapes (n_x,), (n_u,), scalar [s], (n_p,) -> (n_x,), with
-        ``u`` held constant over the step of length ``h``.
-    """
-    return _cached("step", model)
-
-
-def _build_rk4_step(model: Model) -> ca.Function:
-    cm = CasadiModel(model)
-    ode = ca.Function("ode", [cm.x, cm.u, cm.p], [cm.xdot])
-    x, u, p = cm.x, cm.u, cm.p
-    h = ca.SX.sym("h")
-    return ca.Function("rk4_step", [x, u, h, p], [rk4(lambda state: ode(state, u, p), x, h)],
-                       ["x", "u", "h", "p"], ["x_next"])
+__all__ = ["input_matrix", "initial_state", "rollout", "rollout_with_resets", "simulate_log"]
 
 
 def input_matrix(model: Model, log: MissionLog) -> np.ndarray:
@@ -105,10 +73,6 @@ def initial_state(model: Model, log: MissionLog, index: int = 0) -> np.ndarray:
     return x0
 
 
-def _build_rollout(model: Model, steps: int) -> ca.Function:
-    return rk4_step(model).mapaccum("rollout", steps)
-
-
 def rollout(model: Model, x0: ArrayLike, inputs: ArrayLike, time: ArrayLike, p: ArrayLike) -> np.ndarray:
     """States at every sample time, starting from ``x0`` at ``time[0]``.
 
@@ -129,23 +93,14 @@ def rollout(model: Model, x0: ArrayLike, inputs: ArrayLike, time: ArrayLike, p: 
     -------
     ndarray, shape (n_x, n)
         State at each sample time; column 0 is ``x0``.
+
+    Raises
+    ------
+    ValueError
+        Shapes that do not match the model or each other, or sample times that do not increase.
     """
-    time = np.asarray(time, dtype=float)
-    steps = len(time) - 1
-    inputs = np.asarray(inputs, dtype=float)
-    p = np.asarray(p, dtype=float).reshape(-1, 1)
-    fn = _cached("rollout", model, steps)
-    states = fn(np.asarray(x0, dtype=float), inputs[:, :-1], np.diff(time).reshape(1, -1), np.repeat(p, steps, axis=1))
-    return np.hstack([np.asarray(x0, dtype=float).reshape(-1, 1), np.asarray(states)])
-
-
-def _build_resets(model: Model, steps: int) -> ca.Function:
-    nx = len(model.state_names)
-    x, y, mask = ca.SX.sym("x", nx), ca.SX.sym("y", nx), ca.SX.sym("mask", nx)
-    u, h, p = ca.SX.sym("u", len(model.input_names)), ca.SX.sym("h"), ca.SX.sym("p", len(model.param_names))
-    start = mask * y + (1 - mask) * x
-    step = ca.Function("reset_step", [x, u, h, p, y, mask], [rk4_step(model)(start, u, h, p)])
-    return step.mapaccum("rollout_with_resets", steps)
+    inputs, time = _log_arrays(model, inputs, time)
+    return generated(model).rollout(x0, inputs[:, :-1].T, p, dt=np.diff(time)).T
 
 
 def rollout_with_resets(model: Model, x0: ArrayLike, inputs: ArrayLike, time: ArrayLike, p: ArrayLike,
@@ -171,15 +126,37 @@ def rollout_with_resets(model: Model, x0: ArrayLike, inputs: ArrayLike, time: Ar
     -------
     ndarray, shape (n_x, n)
         State at each sample before its replacement.
+
+    Raises
+    ------
+    ValueError
+        Shapes that do not match the model or each other, or sample times that do not increase.
     """
-    time = np.asarray(time, dtype=float)
-    steps = len(time) - 1
-    p = np.asarray(p, dtype=float).reshape(-1, 1)
-    fn = _cached("resets", model, steps)
-    states = fn(np.asarray(x0, dtype=float), np.asarray(inputs, dtype=float)[:, :-1], np.diff(time).reshape(1, -1),
-                np.repeat(p, steps, axis=1), np.asarray(values, dtype=float)[:, :-1],
-                np.asarray(mask, dtype=float)[:, :-1])
-    return np.hstack([np.asarray(x0, dtype=float).reshape(-1, 1), np.asarray(states)])
+    inputs, time = _log_arrays(model, inputs, time)
+    values, mask = (np.asarray(a, dtype=float) for a in (values, mask))
+    if values.shape != mask.shape or values.shape != (len(model.state_names), len(time)):
+        raise ValueError(f"values and mask must have shape ({len(model.state_names)}, {len(time)}) "
+                         f"(one column per sample), got {values.shape} and {mask.shape}")
+    compiled = generated(model)
+    states = np.empty((len(model.state_names), len(time)))
+    states[:, 0] = x0
+    # One compiled rollout from each sample with a replacement to the next one.
+    resets = np.flatnonzero(mask[:, :-1].any(axis=0))
+    bounds = np.unique(np.concatenate([[0], resets, [len(time) - 1]]))
+    for start, stop in zip(bounds[:-1], bounds[1:], strict=True):
+        x = np.where(mask[:, start] != 0, values[:, start], states[:, start])
+        run = compiled.rollout(x, inputs[:, start:stop].T, p, dt=np.diff(time[start:stop + 1]))
+        states[:, start + 1:stop + 1] = run[1:].T
+    return states
+
+
+def _log_arrays(model: Model, inputs, time) -> tuple[np.ndarray, np.ndarray]:
+    """``inputs`` (n_u, n) and ``time`` (n,) as float arrays, checked against each other and the model."""
+    inputs, time = np.asarray(inputs, dtype=float), np.asarray(time, dtype=float)
+    if time.ndim != 1 or inputs.shape != (len(model.input_names), time.size):
+        raise ValueError(f"inputs must have shape ({len(model.input_names)}, n) for n sample times, "
+                         f"got {inputs.shape} for time of shape {time.shape}")
+    return inputs, time
 
 
 def simulate_log(model: Model, log: MissionLog, p: ArrayLike | None = None, x0: ArrayLike | None = None) -> np.ndarray:

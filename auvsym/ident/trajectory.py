@@ -30,12 +30,13 @@ from scipy import linalg, optimize, stats
 from tqdm import tqdm
 
 from ..codegen import compile_function
+from ..codegen.generated_model import generated
 from ..errors import AuvsymError
 from ..model import Model, build_model
 from ..schema import schema
 from ..vehicle import Vehicle
 from .log import MissionLog
-from .simulate import initial_state, input_matrix, rk4_step, rollout, rollout_with_resets
+from .simulate import initial_state, input_matrix, rollout, rollout_with_resets
 from .variant import FittedEntry, confidence_from_ci
 
 __all__ = ["Identification", "DepthError", "identify", "depth_error", "physics_bounds",
@@ -443,13 +444,14 @@ class _Problem:
         """Initial node states: measured channels from the log, the others carried over from a rollout
         of the previous interval with the table values (consistent unmeasured velocities and positions)."""
         nx, steps, N = self.nx, self.steps, self.intervals
-        values = np.zeros((nx, self.measured.shape[1]))
+        n = len(self.log)  # every node is a logged sample: the padding after the log is not needed
+        values = np.zeros((nx, n))
         mask = np.zeros_like(values)
         nodes = np.arange(N) * steps
-        values[self.rows] = self.measured
+        values[self.rows] = self.measured[:, :n]
         mask[np.ix_(self.rows, nodes)] = self.observed[:, nodes]
-        time = np.concatenate([[0.0], np.cumsum(self.h[0])])
-        states = rollout_with_resets(self.model, np.zeros(nx), self.inputs, time, self.p0, values, mask)
+        states = rollout_with_resets(self.model, np.zeros(nx), self.inputs[:, :n], self.log.time, self.p0, values,
+                                     mask)
         guess = states[:, nodes]
         guess[self.rows] = np.where(self.observed[:, nodes], self.measured[:, nodes], guess[self.rows])
         return guess
@@ -715,7 +717,9 @@ def _build_sensitivity_rollout(model: Model, index, scale, steps, intervals) -> 
     p = ca.SX(p_fixed)
     for i, j in enumerate(index):
         p[j] = theta[i] * scale[i]
-    x_next = rk4_step(model)(x, u, h, p)
+    # The model's shared RK4 step, as the SX expressions its C is generated from: the sensitivities need
+    # d x_next / d (x, theta), which the compiled rollout does not give, so only this step is shared.
+    x_next = generated(model).source.functions["step"](x, u, p, h)
     A, B = ca.jacobian(x_next, x), ca.jacobian(x_next, theta)
     S_next = ca.mtimes(A, S) + ca.horzcat(ca.SX(nx, nx), B)
     step = ca.Function("sensitivity_step", [x, S, u, h, theta, p_fixed], [x_next, S_next])

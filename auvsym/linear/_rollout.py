@@ -1,7 +1,9 @@
-"""A minimal private closed-loop simulation: fixed-step RK4 over the model ODE with a discrete PID.
+"""A minimal private closed-loop simulation: fixed-step RK4 of the model with a discrete depth PID.
 
 One CasADi call rolls out the whole horizon (``mapaccum``); it exists to verify linear designs on the
-nonlinear model, not as the project's simulator.
+nonlinear model, not as the project's simulator. The plant step is the model's shared compiled RK4
+step (:func:`auvsym.codegen.generated_model.generated`, the step its C rollout loops over); the loop
+is not that C rollout because the input of each step depends on the state the step starts from.
 
 The PID acts on the depth error ``e = z_ref - z`` [m] at every step of length ``dt``:
 ``c = Kp e + Ki I + D`` with ``I`` the clamped integral of e and ``D`` the backward-Euler
@@ -16,17 +18,10 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from ..codegen import casadi_functions
-from ..codegen.functions import rk4
+from ..codegen.generated_model import generated
 from .operating_point import actuator_limits
 
 __all__ = ["closed_loop_rollout"]
-
-def _rk4_step(model, dt):
-    ode = casadi_functions(model)["ode"]
-    n_x, n_u, n_p = len(model.state_names), len(model.input_names), len(model.param_names)
-    x, u, p = ca.SX.sym("x", n_x), ca.SX.sym("u", n_u), ca.SX.sym("p", n_p)
-    return ca.Function("rk4", [x, u, p], [rk4(lambda state: ode(state, u, p), x, dt)])
 
 
 def _rollout_function(model, dt, steps):
@@ -35,7 +30,7 @@ def _rollout_function(model, dt, steps):
 
 def _build_rollout(model, dt, steps):
     n_x, n_u, n_p = len(model.state_names), len(model.input_names), len(model.param_names)
-    rk4 = _rk4_step(model, dt)
+    rk4_step = generated(model).functions["step"]  # compiled C, called from the SX graph (not inlined)
     iz = model.state_index("z")
     # Augmented state: vehicle state, integral, filtered derivative term, previous depth.
     xa = ca.SX.sym("xa", n_x + 3)
@@ -52,7 +47,7 @@ def _build_rollout(model, dt, steps):
     u = ca.fmin(ca.fmax(u_raw, lower), upper)
     saturated = ca.sum1(ca.fabs(u - u_raw)) > 1e-12
     integral_new = integral + ca.if_else(ca.logic_and(saturated, e * c > 0), 0, e * dt)
-    x_next = rk4(x, u, p)
+    x_next = rk4_step(x, u, p, dt)
     step = ca.Function("closed_loop_step", [xa, theta], [ca.vertcat(x_next, integral_new, deriv_new, z), u])
     xa0 = ca.MX.sym("xa0", n_x + 3)
     th = ca.MX.sym("theta", theta.shape[0])
