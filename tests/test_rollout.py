@@ -14,7 +14,7 @@ from codegen_helpers import assert_close, random_input, random_state
 
 import auvsym
 from auvsym.codegen import generate
-from auvsym.codegen.generated_model import _STEP_REL_TOL, _runs, generated
+from auvsym.codegen.generated_model import _STEP_REL_TOL, _steps, generated
 from auvsym.ident.simulate import rollout, rollout_with_resets
 from auvsym.linear import actuator_limits, trim
 from auvsym.linear._rollout import closed_loop_rollout
@@ -49,7 +49,7 @@ def test_one_step_per_row_matches_a_numpy_rk4_loop(model6):
     rng = np.random.default_rng(21)
     x0 = _cruise_state(model6, rng)
     U = np.repeat([random_input(model6, rng) for _ in range(4)], 30, axis=0)
-    # Runs of equal steps, single odd steps and a long gap: every kind of split.
+    # Equal steps, random ones and a long gap.
     dt = np.concatenate([np.full(40, 0.02), rng.uniform(0.01, 0.05, 30), [0.5], np.full(49, 0.03)])
     p = model6.param_values() * rng.uniform(0.9, 1.1, size=len(model6.param_names))
     X = generated(model6).rollout(x0, U, p, dt=dt)
@@ -62,31 +62,32 @@ def test_one_step_per_row_matches_a_numpy_rk4_loop(model6):
         assert_close(row, ref, 1e-10)
 
 
-def test_rounding_jitter_of_sample_times_is_one_run_with_the_uniform_step(plane, scaled_params):
+def test_rounding_jitter_of_sample_times_is_the_uniform_step(plane, scaled_params):
     time = np.arange(501) * 0.1
     steps = np.diff(time)
     assert len(np.unique(steps)) > 1  # the float times really do jitter
-    assert _runs(steps, steps.size) == [(0, steps.size, pytest.approx(0.1, rel=1e-14))]
+    assert _steps(steps, steps.size) == pytest.approx(0.1, rel=1e-14)
     rng = np.random.default_rng(22)
     x0, U = _cruise_state(plane, rng), np.tile(random_input(plane, rng), (steps.size, 1))
     compiled = generated(plane)
-    assert_close(compiled.rollout(x0, U, scaled_params, dt=steps), compiled.rollout(x0, U, scaled_params, dt=0.1),
-                 1e-12)
+    uniform = compiled.rollout(x0, U, scaled_params, dt=0.1)
+    assert_close(compiled.rollout(x0, U, scaled_params, dt=steps), uniform, 1e-12)
+    # Jitter above the tolerance is followed step by step (the time grid moves by ~1e-6 s).
+    jittered = steps * (1 + 100 * _STEP_REL_TOL * rng.standard_normal(steps.size))
+    assert isinstance(_steps(jittered, steps.size), np.ndarray)
+    reference = [x0]
+    for u, h in zip(U[:50], jittered[:50], strict=True):
+        reference.append(_rk4(plane, reference[-1], u, scaled_params, h))
+    assert_close(compiled.rollout(x0, U[:50], scaled_params, dt=jittered[:50]), reference, 1e-10)
 
 
-def test_runs_split_where_the_step_changes_and_never_drift():
-    steps = np.concatenate([np.full(10, 0.1), np.full(5, 0.2), [0.05]])
-    assert [(a, b) for a, b, _ in _runs(steps, steps.size)] == [(0, 10), (10, 15), (15, 16)]
-    # A slowly growing step: each step is within the tolerance of the previous one, but every run
-    # stays within it of its own first step, so a run's mean never stands for a step far from it.
-    drifting = 0.1 * (1 + 0.3 * _STEP_REL_TOL * np.arange(1000))
-    runs = _runs(drifting, drifting.size)
-    assert len(runs) > 50
-    assert runs[0][0] == 0 and runs[-1][1] == drifting.size
-    for (start, stop, h), (following, _, _) in zip(runs, [*runs[1:], (drifting.size, 0, 0)], strict=True):
-        assert stop == following
-        assert np.all(np.abs(drifting[start:stop] - drifting[start]) <= _STEP_REL_TOL * drifting[start])
-        assert h * (stop - start) == pytest.approx(drifting[start:stop].sum(), rel=1e-15)
+def test_baked_build_takes_per_step_lengths_too(cavr):
+    model = auvsym.build_model(cavr, dof=3, current=False)
+    baked = generate(model, baked=True)
+    rng = np.random.default_rng(26)
+    x0, U = _cruise_state(model, rng), np.tile(random_input(model, rng), (40, 1))
+    dt = rng.uniform(0.02, 0.1, 40)
+    assert_close(baked.rollout(x0, U, dt=dt), generated(model).rollout(x0, U, dt=dt), 1e-11)
 
 
 BAD_STEPS = [(np.full(9, 0.1), r"one per row of U \(10\)"),

@@ -29,8 +29,8 @@ if TYPE_CHECKING:
 __all__ = ["GeneratedModel", "generate", "generated"]
 
 _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
-#: Consecutive steps this close (relative) to the first of their run share one compiled rollout call:
-#: sample times that are uniform up to floating-point rounding (``np.diff(np.arange(n) * 0.1)``).
+#: Per-step lengths this close (relative) are one length: sample times that are uniform up to
+#: floating-point rounding (``np.diff(np.arange(n) * 0.1)`` has several distinct values).
 _STEP_REL_TOL = 1e-9
 
 
@@ -137,6 +137,7 @@ class GeneratedModel:
             self._rollout_c = rollout
         self._x, self._u, self._p = np.zeros(self.n_x), np.zeros(self.n_u), self._default_p.copy()
         self._p_is_custom = False
+        self._varying: dict[int, ca.Function] = {}
         self._dt = np.zeros(1)
         self._xdot, self._x_next = np.zeros(self.n_x), np.zeros(self.n_x)
         # Jacobian outputs are column-major in CasADi: bind Fortran-ordered arrays.
@@ -273,11 +274,13 @@ class GeneratedModel:
 
     def rollout(self, x0: ArrayLike, U: ArrayLike, p: ArrayLike | None = None,
                 dt: float | ArrayLike = 0.01) -> np.ndarray:
-        """Open-loop simulation: ``len(U)`` RK4 steps, inputs held over each step, in compiled calls.
+        """Open-loop simulation: ``len(U)`` RK4 steps, inputs held over each step, in one compiled call.
 
-        Steps of one length run in one C call (the step's constants evaluated once); with one length
-        per step, each run of consecutive steps that agree to 1e-9 relative (rounding of logged
-        sample times) is one call with the run's mean step, which keeps the time at the end of the run.
+        With one step length the C rollout loop runs (what depends on ``p`` and ``dt`` alone
+        evaluated once). Per-step lengths that agree to 1e-9 relative (sample times uniform up to
+        rounding) take that loop too, with their mean, which keeps the time at the end. Others run
+        the same compiled step in a CasADi ``mapaccum`` (one call; its Function is built once per
+        number of steps, ~15 ms), since the C loop's constants depend on the step length.
 
         Parameters
         ----------
@@ -307,23 +310,30 @@ class GeneratedModel:
         if U.ndim != 2 or U.shape[1] != self.n_u:
             raise ValueError(f"U must have shape (N, {self.n_u}) (one row of inputs per step), got {U.shape}")
         p = np.ascontiguousarray(self._params(p))
+        steps = _steps(dt, U.shape[0])
         X = np.empty((U.shape[0] + 1, self.n_x))
         X[0] = x0
-        for start, stop, h in _runs(dt, U.shape[0]):
-            self._rollout_run(X[start:stop + 1], U[start:stop], p, h)
+        if isinstance(steps, np.ndarray):
+            X[1:] = np.asarray(self._varying_rollout(U.shape[0])(x0, U.T, p, steps[None, :])).T
+        elif self._rollout_c is None:
+            for k in range(U.shape[0]):
+                X[k + 1] = self.step(X[k], U[k], None if self.baked else p, steps)
+        else:
+            status = self._rollout_c(x0.ctypes.data_as(_DOUBLE_P), U.ctypes.data_as(_DOUBLE_P),
+                                     p.ctypes.data_as(_DOUBLE_P), steps, U.shape[0], X.ctypes.data_as(_DOUBLE_P))
+            if status:
+                raise RuntimeError(f"{self.source.prefix}_rollout failed (status {status})")
         return X
 
-    def _rollout_run(self, X: np.ndarray, U: np.ndarray, p: np.ndarray, dt: float) -> None:
-        """``len(U)`` steps of ``dt`` from ``X[0]``, written into the following rows of ``X`` (contiguous views)."""
-        if self._rollout_c is None:
-            for k in range(U.shape[0]):
-                X[k + 1] = self.step(X[k], U[k], None if self.baked else p, dt)
-            return
-        start = X.ctypes.data_as(_DOUBLE_P)  # the C loop copies x0 = X[0] onto itself first: harmless
-        status = self._rollout_c(start, U.ctypes.data_as(_DOUBLE_P), p.ctypes.data_as(_DOUBLE_P), dt, U.shape[0],
-                                 start)
-        if status:
-            raise RuntimeError(f"{self.source.prefix}_rollout failed (status {status})")
+    def _varying_rollout(self, n_steps: int) -> ca.Function:
+        """``(x0, U', p, h) -> X'[1:]``: ``n_steps`` compiled steps of lengths ``h`` (1, n_steps) in one call."""
+        if n_steps not in self._varying:
+            step = self.functions["step"]
+            x0, p = ca.MX.sym("x0", self.n_x), ca.MX.sym("p", self.n_p)
+            U, h = ca.MX.sym("U", self.n_u, n_steps), ca.MX.sym("h", 1, n_steps)
+            states = step.mapaccum(f"{self.source.prefix}_steps", n_steps)(x0, U, ca.repmat(p, 1, n_steps), h)
+            self._varying[n_steps] = ca.Function(f"{self.source.prefix}_varying_rollout", [x0, U, p, h], [states])
+        return self._varying[n_steps]
 
     def __repr__(self) -> str:
         where = self.library if self.library is not None else "CasADi virtual machine"
@@ -337,31 +347,19 @@ def _vector(value, size, name) -> np.ndarray:
     return array
 
 
-def _runs(dt, n_steps: int) -> list[tuple[int, int, float]]:
-    """``(start, stop, step)`` for each run of steps ``start .. stop - 1`` of (nearly) one length [s]."""
+def _steps(dt, n_steps: int) -> float | np.ndarray:
+    """The step length [s] of all ``n_steps`` steps, or their lengths, shape (n_steps,), if they differ."""
     steps = np.asarray(dt, dtype=float)
     if steps.ndim == 0:
-        return [(0, n_steps, _positive(steps))]
+        return _positive(steps)
     if steps.shape != (n_steps,):
         raise ValueError(f"dt must be one step [s] or one per row of U ({n_steps}), got shape {steps.shape}")
     bad = np.flatnonzero(~(steps > 0))
     if bad.size:
         raise ValueError(f"dt must be positive numbers of seconds, got {steps[bad[0]]} at step {bad[0]}")
-    runs, start = [], 0
-    while start < n_steps:
-        # Galloping search for the first step outside the tolerance: linear in n_steps however the runs fall.
-        first, stop, width = steps[start], start + 1, 1
-        while stop < n_steps:
-            window = steps[stop:stop + width]
-            outside = np.flatnonzero(np.abs(window - first) > _STEP_REL_TOL * first)
-            if outside.size:
-                stop += int(outside[0])
-                break
-            stop += window.size
-            width *= 2
-        runs.append((start, stop, float(steps[start:stop].mean())))
-        start = stop
-    return runs
+    if steps.size > 1 and np.ptp(steps) > _STEP_REL_TOL * steps.min():
+        return steps
+    return float(steps.mean()) if steps.size else 1.0  # without steps the length is not used
 
 
 def _positive(dt) -> float:
