@@ -30,7 +30,7 @@ def _rollout_function(model, dt, steps):
 
 def _build_rollout(model, dt, steps):
     n_x, n_u, n_p = len(model.state_names), len(model.input_names), len(model.param_names)
-    rk4_step = generated(model).functions["step"]  # compiled C, called from the SX graph (not inlined)
+    plant_step = generated(model).functions["step"]  # compiled C, called from the SX graph (not inlined)
     iz = model.state_index("z")
     # Augmented state: vehicle state, integral, filtered derivative term, previous depth.
     xa = ca.SX.sym("xa", n_x + 3)
@@ -47,7 +47,7 @@ def _build_rollout(model, dt, steps):
     u = ca.fmin(ca.fmax(u_raw, lower), upper)
     saturated = ca.sum1(ca.fabs(u - u_raw)) > 1e-12
     integral_new = integral + ca.if_else(ca.logic_and(saturated, e * c > 0), 0, e * dt)
-    x_next = rk4_step(x, u, p, dt)
+    x_next = plant_step(x, u, p, dt)
     step = ca.Function("closed_loop_step", [xa, theta], [ca.vertcat(x_next, integral_new, deriv_new, z), u])
     xa0 = ca.MX.sym("xa0", n_x + 3)
     th = ca.MX.sym("theta", theta.shape[0])
