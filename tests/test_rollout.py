@@ -171,6 +171,11 @@ def test_log_shapes_that_do_not_fit_are_clear_errors(plane, scaled_params):
                             np.zeros((6, 9)))
     with pytest.raises(ValueError, match="positive numbers of seconds"):
         rollout(plane, np.zeros(6), np.zeros((4, 10)), time[::-1], scaled_params)
+    with pytest.raises(ValueError, match="x0 must have 6 entries"):
+        rollout_with_resets(plane, np.zeros(5), np.zeros((4, 10)), time, scaled_params, np.zeros((6, 10)),
+                            np.zeros((6, 10)))
+    with pytest.raises(ValueError, match="p must have"):
+        rollout(plane, np.zeros(6), np.zeros((4, 10)), time, scaled_params[:-1])
 
 
 def test_closed_loop_matches_a_numpy_pid_and_rk4_loop(model3):

@@ -81,7 +81,8 @@ def generated(model: Model) -> GeneratedModel:
     -------
     GeneratedModel
         ``generate(model)`` (default cache), built on the first call for this model
-        (:meth:`auvsym.model.Model.memo`) and shared by every later caller.
+        (:meth:`auvsym.model.Model.memo`) and shared by every later caller; like any instance, not
+        for calls from several threads at once.
 
     Warns
     -----

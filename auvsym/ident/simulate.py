@@ -137,6 +137,9 @@ def rollout_with_resets(model: Model, x0: ArrayLike, inputs: ArrayLike, time: Ar
     if values.shape != mask.shape or values.shape != (len(model.state_names), len(time)):
         raise ValueError(f"values and mask must have shape ({len(model.state_names)}, {len(time)}) "
                          f"(one column per sample), got {values.shape} and {mask.shape}")
+    x0 = np.asarray(x0, dtype=float)
+    if x0.shape != (len(model.state_names),):
+        raise ValueError(f"x0 must have {len(model.state_names)} entries, got shape {x0.shape}")
     compiled = generated(model)
     states = np.empty((len(model.state_names), len(time)))
     states[:, 0] = x0
