@@ -5,8 +5,10 @@
 2. a 100 s closed-loop depth step at dt = 0.05 s on the 6DOF model (``auvsym.linear`` design
    checks: discrete PID around the compiled step, one CasADi call).
 
-Baseline, measured in the same run: the same RK4 (and PID) written as a numpy loop over the
-SymPy/numpy reference right-hand side ``model.rhs``, timed on a tenth of the steps and scaled.
+Baselines, measured in the same run: for the log replay, the same RK4 as a Python loop over the
+lambdified numpy right-hand side (:class:`auvsym.codegen.benchmark.NumpyModel`), timed on a tenth of
+the samples and scaled; for the closed loop, the C rollout loop replaying the inputs the PID applied
+(what the feedback costs on top of the plant steps; it must give the same states).
 Run: ``PYTHONPATH=. python benchmarks/bench_rollout.py``.
 """
 
@@ -17,8 +19,10 @@ import time
 import numpy as np
 
 import auvsym
+from auvsym.codegen.benchmark import NumpyModel
+from auvsym.codegen.generated_model import generated
 from auvsym.ident.simulate import rollout
-from auvsym.linear import actuator_limits, trim
+from auvsym.linear import trim
 from auvsym.linear._rollout import closed_loop_rollout
 
 BASELINE_SHARE = 10
@@ -34,39 +38,16 @@ def best(run, repeats=5):
     return min(times)
 
 
-def rk4(model, x, u, p, h):
-    k1 = model.rhs(x, u, p)
-    k2 = model.rhs(x + h / 2 * k1, u, p)
-    k3 = model.rhs(x + h / 2 * k2, u, p)
-    k4 = model.rhs(x + h * k3, u, p)
-    return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-
-
-def numpy_log_rollout(model, x0, inputs, time_, p):
+def numpy_log_rollout(rhs, x0, inputs, time_):
+    """RK4 over the sample intervals with the inputs held, in a Python loop; the final state."""
     x = np.asarray(x0, dtype=float)
-    for k in range(len(time_) - 1):
-        x = rk4(model, x, inputs[:, k], p, time_[k + 1] - time_[k])
-    return x
-
-
-def numpy_closed_loop(model, op, z_ref, gains, tf, direction, steps, dt):
-    lower = np.full(len(model.input_names), -np.inf)
-    upper = np.full(len(model.input_names), np.inf)
-    for name, (lo, hi) in actuator_limits(model).items():
-        lower[model.input_index(name)], upper[model.input_index(name)] = lo, hi
-    kp, ki, kd = gains
-    p, iz = model.param_values(), model.state_index("z")
-    x, integral, deriv, z_prev = op.x.copy(), 0.0, 0.0, op.state("z")
-    for _ in range(steps):
-        z = x[iz]
-        e = z_ref - z
-        deriv = (tf * deriv - kd * (z - z_prev)) / (tf + dt)
-        c = kp * e + ki * integral + deriv
-        u_raw = op.u + direction * c
-        u = np.clip(u_raw, lower, upper)
-        if not (np.abs(u - u_raw).sum() > 1e-12 and e * c > 0):
-            integral += e * dt
-        x, z_prev = rk4(model, x, u, p, dt), z
+    for k, h in enumerate(np.diff(time_)):
+        u = inputs[:, k]
+        k1 = rhs(x, u)
+        k2 = rhs(x + h / 2 * k1, u)
+        k3 = rhs(x + h / 2 * k2, u)
+        k4 = rhs(x + h * k3, u)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
     return x
 
 
@@ -80,36 +61,34 @@ def main() -> None:
     inputs[plane.input_index("delta_s")] = 0.05 * np.sin(np.arange(n) * 0.1 / 20)
     x0, p = np.array([1.5, 0, 0, 0, 5.0, 0]), plane.param_values()
     part = n // BASELINE_SHARE
+    rhs = NumpyModel(plane, p).rhs
     uniform = np.arange(n) * 0.1
     for label, time_ in (("uniform", uniform), ("1 ms jitter", uniform + 1e-3 * rng.standard_normal(n))):
         shared = best(lambda time_=time_: rollout(plane, x0, inputs, time_, p))
-        baseline = best(lambda time_=time_: numpy_log_rollout(plane, x0, inputs[:, :part], time_[:part], p), 1)
-        baseline *= (n - 1) / (part - 1)
-        end = rollout(plane, x0, inputs[:, :part], time_[:part], p)[:, -1]
-        error = np.abs(end - numpy_log_rollout(plane, x0, inputs[:, :part], time_[:part], p)).max()
-        print(f"log replay, {n} samples, {label:11s}: shared rollout {shared * 1e3:7.2f} ms, numpy RK4 loop "
-              f"{baseline:6.2f} s (scaled from {part}), speed-up {baseline / shared:6.0f}x, max state difference "
+        start = time.perf_counter()
+        end_numpy = numpy_log_rollout(rhs, x0, inputs[:, :part], time_[:part])
+        baseline = (time.perf_counter() - start) * (n - 1) / (part - 1)
+        error = np.abs(rollout(plane, x0, inputs[:, :part], time_[:part], p)[:, -1] - end_numpy).max()
+        print(f"log replay, {n} samples, {label:11s}: shared rollout {shared * 1e3:6.2f} ms, numpy RK4 loop "
+              f"{baseline:5.2f} s (scaled from {part}), speed-up {baseline / shared:5.0f}x, max state difference "
               f"{error:.1e}")
 
     model = auvsym.build_model(vehicle, dof=6)
     op = trim(model, 1.5, 10.0)
     direction = np.zeros(len(model.input_names))
     direction[[model.input_index("n_vctt_fwd"), model.input_index("n_vctt_aft")]] = 1.0
-    gains, tf, dt, duration, z_ref = (800.0, 2.5, 15.1), 0.1, 0.05, 100.0, op.state("z") + 1.0
-    steps = int(round(duration / dt))
 
-    def shared_loop(duration=duration):
-        return closed_loop_rollout(model, op, z_ref=z_ref, gains=gains, tf=tf, direction=direction,
-                                   duration=duration, dt=dt)
+    def closed_loop():
+        return closed_loop_rollout(model, op, z_ref=op.state("z") + 1.0, gains=(800.0, 2.5, 15.1), tf=0.1,
+                                   direction=direction, duration=100.0, dt=0.05)
 
-    shared = best(shared_loop)
-    baseline = best(lambda: numpy_closed_loop(model, op, z_ref, gains, tf, direction, steps // BASELINE_SHARE, dt), 1)
-    baseline *= BASELINE_SHARE
-    short = shared_loop(duration / BASELINE_SHARE)["x"][-1]
-    error = np.abs(short - numpy_closed_loop(model, op, z_ref, gains, tf, direction, steps // BASELINE_SHARE, dt)).max()
-    print(f"closed-loop depth step, 6DOF, {steps} steps: shared step in one CasADi call {shared * 1e3:6.2f} ms, "
-          f"numpy PID + RK4 loop {baseline:6.2f} s (scaled from {steps // BASELINE_SHARE}), speed-up "
-          f"{baseline / shared:5.0f}x, max state difference {error:.1e}")
+    run = closed_loop()
+    shared = best(closed_loop)
+    replay = best(lambda: generated(model).rollout(op.x, run["u"], dt=0.05))
+    error = np.abs(generated(model).rollout(op.x, run["u"], dt=0.05) - run["x"]).max()
+    print(f"closed-loop depth step, 6DOF, {len(run['u'])} steps: PID around the shared step {shared * 1e3:5.2f} ms, "
+          f"open-loop C replay of its inputs {replay * 1e3:5.2f} ms (ratio {shared / replay:4.1f}), max state "
+          f"difference {error:.1e}")
 
 
 if __name__ == "__main__":
