@@ -4,7 +4,8 @@
 :mod:`auvsym.codegen.csource` compiled once into the hash-keyed cache (or the CasADi virtual machine
 with a warning when there is no compiler). Single evaluations go through CasADi function buffers bound
 once (~0.1 us of Python overhead instead of ~50 us for a plain call); a rollout runs all its steps in
-one C call.
+one C call. :func:`generated` keeps one parametric instance per Model: the rollout that the
+open-loop simulations of the toolkit (identification, synthetic logs, linear-design checks) share.
 """
 
 from __future__ import annotations
@@ -25,9 +26,12 @@ from .functions import FUNCTION_NAMES
 if TYPE_CHECKING:
     from ..model import Model
 
-__all__ = ["GeneratedModel", "generate"]
+__all__ = ["GeneratedModel", "generate", "generated"]
 
 _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
+#: Per-step lengths this close (relative) are one length: sample times that are uniform up to
+#: floating-point rounding (``np.diff(np.arange(n) * 0.1)`` has several distinct values).
+_STEP_REL_TOL = 1e-9
 
 
 def generate(model: Model, baked: bool = False, param_values: ArrayLike | None = None,
@@ -63,6 +67,29 @@ def generate(model: Model, baked: bool = False, param_values: ArrayLike | None =
         No C compiler: the functions run on the CasADi virtual machine (slower, same results).
     """
     return GeneratedModel(model, c_source(model, baked=baked, param_values=param_values), baked, cache)
+
+
+def generated(model: Model) -> GeneratedModel:
+    """The parametric :class:`GeneratedModel` of ``model``, generated once and kept on the model.
+
+    Parameters
+    ----------
+    model : Model
+        From :func:`auvsym.build_model`.
+
+    Returns
+    -------
+    GeneratedModel
+        ``generate(model)`` (default cache), built on the first call for this model
+        (:meth:`auvsym.model.Model.memo`) and shared by every later caller; like any instance, not
+        for calls from several threads at once.
+
+    Warns
+    -----
+    RuntimeWarning
+        No C compiler (first call only): the functions run on the CasADi virtual machine.
+    """
+    return model.memo(("generated_model",), lambda: generate(model))
 
 
 class GeneratedModel:
@@ -111,6 +138,7 @@ class GeneratedModel:
             self._rollout_c = rollout
         self._x, self._u, self._p = np.zeros(self.n_x), np.zeros(self.n_u), self._default_p.copy()
         self._p_is_custom = False
+        self._varying: dict[int, ca.Function] = {}
         self._dt = np.zeros(1)
         self._xdot, self._x_next = np.zeros(self.n_x), np.zeros(self.n_x)
         # Jacobian outputs are column-major in CasADi: bind Fortran-ordered arrays.
@@ -245,8 +273,15 @@ class GeneratedModel:
         self._step[1]()
         return self._x_next.copy()
 
-    def rollout(self, x0: ArrayLike, U: ArrayLike, p: ArrayLike | None = None, dt: float = 0.01) -> np.ndarray:
-        """Open-loop simulation: ``len(U)`` RK4 steps of ``dt`` [s] in one compiled call.
+    def rollout(self, x0: ArrayLike, U: ArrayLike, p: ArrayLike | None = None,
+                dt: float | ArrayLike = 0.01) -> np.ndarray:
+        """Open-loop simulation: ``len(U)`` RK4 steps, inputs held over each step, in one compiled call.
+
+        With one step length the C rollout loop runs (what depends on ``p`` and ``dt`` alone
+        evaluated once). Per-step lengths that agree to 1e-9 relative (sample times uniform up to
+        rounding) take that loop too, with their mean, which keeps the time at the end. Others run
+        the same compiled step in a CasADi ``mapaccum`` (one call; its Function is built once per
+        number of steps, ~15 ms), since the C loop's constants depend on the step length.
 
         Parameters
         ----------
@@ -256,18 +291,18 @@ class GeneratedModel:
             Input held over step ``k`` in row ``k``.
         p : array_like, shape (n_p,), optional
             Parameters; default the model's vehicle values (omit when baked).
-        dt : float
-            Step [s].
+        dt : float or array_like, shape (N,)
+            Step [s], > 0: one for every step, or the length of each step (e.g. ``np.diff(time)``).
 
         Returns
         -------
         ndarray, shape (N + 1, n_x)
-            States at t = 0, dt, ..., N dt; row 0 is ``x0``.
+            States at the step boundaries (t = 0, dt, ..., N dt for one step length); row 0 is ``x0``.
 
         Raises
         ------
         ValueError
-            Wrong shapes, ``p`` given to a baked build, or ``dt`` not positive.
+            Wrong shapes, ``p`` given to a baked build, or a step that is not positive.
         RuntimeError
             The compiled rollout returned a non-zero status.
         """
@@ -276,18 +311,30 @@ class GeneratedModel:
         if U.ndim != 2 or U.shape[1] != self.n_u:
             raise ValueError(f"U must have shape (N, {self.n_u}) (one row of inputs per step), got {U.shape}")
         p = np.ascontiguousarray(self._params(p))
-        dt = _positive(dt)
+        steps = _steps(dt, U.shape[0])
         X = np.empty((U.shape[0] + 1, self.n_x))
-        if self._rollout_c is None:
-            X[0] = x0
+        X[0] = x0
+        if isinstance(steps, np.ndarray):
+            X[1:] = np.asarray(self._varying_rollout(U.shape[0])(x0, U.T, p, steps[None, :])).T
+        elif self._rollout_c is None:
             for k in range(U.shape[0]):
-                X[k + 1] = self.step(X[k], U[k], None if self.baked else p, dt)
-            return X
-        status = self._rollout_c(x0.ctypes.data_as(_DOUBLE_P), U.ctypes.data_as(_DOUBLE_P),
-                                 p.ctypes.data_as(_DOUBLE_P), dt, U.shape[0], X.ctypes.data_as(_DOUBLE_P))
-        if status:
-            raise RuntimeError(f"{self.source.prefix}_rollout failed (status {status})")
+                X[k + 1] = self.step(X[k], U[k], None if self.baked else p, steps)
+        else:
+            status = self._rollout_c(x0.ctypes.data_as(_DOUBLE_P), U.ctypes.data_as(_DOUBLE_P),
+                                     p.ctypes.data_as(_DOUBLE_P), steps, U.shape[0], X.ctypes.data_as(_DOUBLE_P))
+            if status:
+                raise RuntimeError(f"{self.source.prefix}_rollout failed (status {status})")
         return X
+
+    def _varying_rollout(self, n_steps: int) -> ca.Function:
+        """``(x0, U', p, h) -> X'[1:]``: ``n_steps`` compiled steps of lengths ``h`` (1, n_steps) in one call."""
+        if n_steps not in self._varying:
+            step = self.functions["step"]
+            x0, p = ca.MX.sym("x0", self.n_x), ca.MX.sym("p", self.n_p)
+            U, h = ca.MX.sym("U", self.n_u, n_steps), ca.MX.sym("h", 1, n_steps)
+            states = step.mapaccum(f"{self.source.prefix}_steps", n_steps)(x0, U, ca.repmat(p, 1, n_steps), h)
+            self._varying[n_steps] = ca.Function(f"{self.source.prefix}_varying_rollout", [x0, U, p, h], [states])
+        return self._varying[n_steps]
 
     def __repr__(self) -> str:
         where = self.library if self.library is not None else "CasADi virtual machine"
@@ -299,6 +346,21 @@ def _vector(value, size, name) -> np.ndarray:
     if array.shape != (size,):
         raise ValueError(f"{name} must have {size} entries, got shape {np.shape(value)}")
     return array
+
+
+def _steps(dt, n_steps: int) -> float | np.ndarray:
+    """The step length [s] of all ``n_steps`` steps, or their lengths, shape (n_steps,), if they differ."""
+    steps = np.asarray(dt, dtype=float)
+    if steps.ndim == 0:
+        return _positive(steps)
+    if steps.shape != (n_steps,):
+        raise ValueError(f"dt must be one step [s] or one per row of U ({n_steps}), got shape {steps.shape}")
+    bad = np.flatnonzero(~(steps > 0))
+    if bad.size:
+        raise ValueError(f"dt must be positive numbers of seconds, got {steps[bad[0]]} at step {bad[0]}")
+    if steps.size > 1 and np.ptp(steps) > _STEP_REL_TOL * steps.min():
+        return steps
+    return float(steps.mean()) if steps.size else 1.0  # without steps the length is not used
 
 
 def _positive(dt) -> float:
