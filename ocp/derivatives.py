@@ -16,10 +16,15 @@ while compiling the N-fold unrolled NLP instead takes minutes.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import casadi as ca
 
 from auvsym.codegen import compile_functions
 from auvsym.codegen.build import FAST_BUILD_FLAGS
+
+if TYPE_CHECKING:  # ocp.problem imports this module
+    from .problem import DockingProblem
 
 __all__ = ["stage_derivatives", "nlp_derivatives"]
 
@@ -30,9 +35,12 @@ def stage_derivatives(stage: ca.Function, final: ca.Function) -> dict[str, ca.Fu
     Parameters
     ----------
     stage : casadi.Function
-        ``(z, zn, P) -> (g, f, ...)`` with ``g`` affine in ``zn`` (see :mod:`ocp.problem`).
+        ``(z (stage,), zn (nX+1,), P (nP,)) -> (g (m,), f (1,), ...)`` with ``zn`` entering ``g`` only
+        additively, ``g = G zn + h(z, P)`` (the continuity gaps of :mod:`ocp.problem`), and ``f``
+        independent of ``zn``: the Hessian is then one block in ``z``. Only the first two outputs are
+        differentiated.
     final : casadi.Function
-        ``(zN, P) -> (g, f)``.
+        ``(zN (nX+1,), P (nP,)) -> (g (mN,), f (1,))``.
 
     Returns
     -------
@@ -66,12 +74,13 @@ def stage_derivatives(stage: ca.Function, final: ca.Function) -> dict[str, ca.Fu
     }
 
 
-def nlp_derivatives(problem, compiled: bool = True) -> dict[str, ca.Function]:
+def nlp_derivatives(problem: DockingProblem, compiled: bool = True) -> dict[str, ca.Function]:
     """IPOPT's derivative functions of ``problem``'s NLP, assembled from mapped stage derivatives.
 
     Parameters
     ----------
     problem : ocp.problem.DockingProblem
+        Supplies the stage and terminal functions, the layout and the parameters ``P = [c; q]``.
     compiled : bool
         Compile the stage derivatives to C (default; the first build of a model structure takes ~20 s,
         later ones load from the cache). False evaluates them in CasADi's virtual machine.
@@ -80,7 +89,8 @@ def nlp_derivatives(problem, compiled: bool = True) -> dict[str, ca.Function]:
     -------
     dict of casadi.Function
         ``{"grad_f": (x, p) -> (f, grad_f_x), "jac_g": (x, p) -> (g, jac_g_x),
-        "hess_lag": (x, p, lam_f, lam_g) -> triu_hess_gamma_x_x}``: pass them as nlpsol options.
+        "hess_lag": (x, p, lam_f, lam_g) -> triu_hess_gamma_x_x}`` (MX) with ``x`` the decision vector
+        (``layout.size``) and ``p = [x0; c]``: pass them as nlpsol options.
     """
     functions = stage_derivatives(problem.stage, problem.final)
     if compiled:

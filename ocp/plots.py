@@ -5,17 +5,41 @@ from __future__ import annotations
 import io
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from auvsym.io import atomic_write_bytes, atomic_write_text
 
+if TYPE_CHECKING:  # type hints only: plotting needs no solver
+    from .problem import DockingProblem
+    from .solve import Solution
+    from .study import StudyResult
+    from .verify import DockingOutcome
+
 __all__ = ["trajectory_table", "write_csv", "write_plots", "write_capture_map"]
 
 
-def trajectory_table(problem, solution) -> tuple[list[str], np.ndarray]:
+def trajectory_table(problem: DockingProblem, solution: Solution) -> tuple[list[str], np.ndarray]:
     """Columns (names with units) and rows of the optimal trajectory at the nodes, in user units
-    (degrees, RPM)."""
+    (degrees, RPM).
+
+    Parameters
+    ----------
+    problem : DockingProblem
+        The problem ``solution`` solves (state and actuator names, scaling, dock frame).
+    solution : Solution
+        The plan.
+
+    Returns
+    -------
+    names : list of str
+        ``t [s]``, the reduced states (``u [m/s]``, ``q [deg/s]``, ``x [m]``, ``theta [deg]``, ...), the
+        actuators in physical units (``n_prop [RPM]``, ``delta_s [deg]``, ...), then ``along``,
+        ``lateral``, ``vertical`` [m] in the dock frame.
+    rows : numpy.ndarray, shape (N+1, len(names))
+        One row per node.
+    """
     dyn = problem.dyn
     X = solution.X
     along, lateral, vertical, heading, pitch = problem.dock_frame(X)
@@ -35,8 +59,23 @@ def trajectory_table(problem, solution) -> tuple[list[str], np.ndarray]:
     return names, np.column_stack(cols)
 
 
-def write_csv(path, problem, solution) -> Path:
-    """Write the trajectory table as CSV (atomically)."""
+def write_csv(path: str | Path, problem: DockingProblem, solution: Solution) -> Path:
+    """Write the trajectory table as CSV (atomically).
+
+    Parameters
+    ----------
+    path : str or Path
+        CSV file to write; the header row is the column names of :func:`trajectory_table`.
+    problem : DockingProblem
+        The problem ``solution`` solves.
+    solution : Solution
+        The plan.
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
     names, rows = trajectory_table(problem, solution)
     buffer = io.StringIO()
     buffer.write(",".join(names) + "\n")
@@ -50,11 +89,26 @@ def _save(fig, path):
     atomic_write_bytes(path, buffer.getvalue())
 
 
-def write_plots(folder, problem, solution, closed_loop=None) -> list[Path]:
+def write_plots(folder: str | Path, problem: DockingProblem, solution: Solution,
+                closed_loop: DockingOutcome | None = None) -> list[Path]:
     """Write the figures into ``folder``: ``path3d.png`` (with the funnel), ``offsets.png`` (depth and
     lateral offset vs distance), ``speed.png``, ``actuators.png``, ``ctt_vs_fins.png``.
 
-    ``closed_loop`` (a :class:`ocp.verify.DockingOutcome`) is drawn beside the plan when given.
+    Parameters
+    ----------
+    folder : str or Path
+        Output folder (created if missing); existing figures are replaced atomically.
+    problem : DockingProblem
+        The problem ``solution`` solves.
+    solution : Solution
+        The plan.
+    closed_loop : ocp.verify.DockingOutcome, optional
+        A closed-loop flight, drawn beside the plan in the path and offset figures.
+
+    Returns
+    -------
+    list of Path
+        The five PNG files written.
     """
     import matplotlib
 
@@ -158,7 +212,7 @@ def write_plots(folder, problem, solution, closed_loop=None) -> list[Path]:
     return written
 
 
-def write_capture_map(path, result, bins: tuple[int, int] = (6, 4)) -> Path:
+def write_capture_map(path: str | Path, result: StudyResult, bins: tuple[int, int] = (6, 4)) -> Path:
     """Capture-probability map of a study over initial bearing (from the dock axis) and range.
 
     Each cell of a ``bins = (bearing bins, range bins)`` grid is coloured by its captured fraction and
@@ -170,7 +224,14 @@ def write_capture_map(path, result, bins: tuple[int, int] = (6, 4)) -> Path:
     path : str or Path
         PNG file to write (atomically).
     result : ocp.study.StudyResult
+        The study; each case gives ``bearing`` [rad], ``range`` [m], ``captured`` and ``converged``.
     bins : tuple of int
+        Number of (bearing, range) cells; bearing spans +-max |bearing| [deg], range its min to max [m].
+
+    Returns
+    -------
+    Path
+        The file written.
     """
     import matplotlib
 

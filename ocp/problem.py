@@ -66,7 +66,21 @@ def _softplus(x):
 
 @dataclass(frozen=True)
 class StageLayout:
-    """Where each quantity sits in the decision vector (see the module docstring)."""
+    """Where each quantity sits in the decision vector (see the module docstring).
+
+    ``w = [X_0, T_0, adot_0, Xc_0, ..., X_{N-1}, T_{N-1}, adot_{N-1}, Xc_{N-1}, X_N, T_N]``.
+
+    Attributes
+    ----------
+    N : int
+        Number of intervals (stages).
+    nX : int
+        Size of the extended state ``X = [x_r; a]``.
+    na : int
+        Number of actuators (size of ``a`` and ``adot``).
+    ncol : int
+        Collocation states per stage, ``degree * nX`` (0 for shooting).
+    """
 
     N: int
     nX: int
@@ -75,14 +89,33 @@ class StageLayout:
 
     @property
     def stage(self) -> int:
+        """Number of variables of one stage, ``nX + 1 + na + ncol`` (``X_k, T_k, adot_k, Xc_k``)."""
         return self.nX + 1 + self.na + self.ncol
 
     @property
     def size(self) -> int:
+        """Length of the decision vector: ``N * stage + nX + 1`` (the terminal node is ``[X_N; T_N]``)."""
         return self.N * self.stage + self.nX + 1
 
-    def split(self, w: np.ndarray):
-        """Decision vector -> (X (N+1, nX), T, adot (N, na), Xc (N, ncol))."""
+    def split(self, w: np.ndarray) -> tuple[np.ndarray, float, np.ndarray, np.ndarray]:
+        """Cut a decision vector into its parts.
+
+        Parameters
+        ----------
+        w : numpy.ndarray, shape (size,)
+            Decision vector.
+
+        Returns
+        -------
+        X : numpy.ndarray, shape (N+1, nX)
+            Extended states at the nodes: reduced state [m/s, rad/s, m, rad], then scaled actuators.
+        T : float
+            Final time [s] (the last copy, ``T_N``).
+        adot : numpy.ndarray, shape (N, na)
+            Actuator rates [scaled units / s].
+        Xc : numpy.ndarray, shape (N, ncol)
+            Collocation states, ``degree`` blocks of ``nX`` per row (no columns for shooting).
+        """
         w = np.asarray(w, float).ravel()
         stages = w[:self.N * self.stage].reshape(self.N, self.stage)
         X = np.vstack([stages[:, :self.nX], w[self.N * self.stage:][None, :self.nX]])
@@ -92,7 +125,23 @@ class StageLayout:
         return X, T, adot, Xc
 
     def join(self, X: np.ndarray, T: float, adot: np.ndarray, Xc: np.ndarray | None = None) -> np.ndarray:
-        """Inverse of :meth:`split`."""
+        """Inverse of :meth:`split`: build a decision vector from its parts.
+
+        Parameters
+        ----------
+        X : numpy.ndarray, shape (N+1, nX)
+            Extended states at the nodes (reduced state, then scaled actuators).
+        T : float
+            Final time [s], copied into every stage.
+        adot : numpy.ndarray, shape (N, na)
+            Actuator rates [scaled units / s].
+        Xc : numpy.ndarray, shape (N, ncol), optional
+            Collocation states (default zeros).
+
+        Returns
+        -------
+        numpy.ndarray, shape (size,)
+        """
         Xc = np.zeros((self.N, self.ncol)) if Xc is None else Xc
         stages = np.hstack([X[:-1], np.full((self.N, 1), T), adot, Xc])
         return np.concatenate([stages.ravel(), X[-1], [T]])
@@ -104,15 +153,57 @@ class DockingProblem:
     Parameters
     ----------
     scenario : Scenario
+        The docking problem (dock, funnel, start, current, limits, objective, discretisation).
     vehicle : auvsym.Vehicle, optional
         The planning model's vehicle (default: ``scenario.vehicle`` loaded with :func:`auvsym.load_vehicle`).
     transcription : {"shooting", "collocation"}, optional
         Overrides ``scenario.discretisation.transcription``.
     intervals : int, optional
         Overrides ``scenario.discretisation.intervals``.
+
+    Attributes
+    ----------
+    scenario : Scenario
+    vehicle : auvsym.Vehicle
+    model : auvsym.Model
+        The planning model (``dof`` of the scenario, roll locked, with current inputs).
+    params : numpy.ndarray, shape (n_p,)
+        The model's parameter values (``model.param_names`` order), folded into the stage functions.
+    transcription : str
+        "shooting" or "collocation".
+    N : int
+        Number of intervals.
+    dyn : ExtendedDynamics
+        The extended ODE and the actuator scaling (:mod:`ocp.transcription`).
+    a_low, a_high : numpy.ndarray, shape (na,)
+        Actuator bounds in scaled units (``dyn.actuator_names`` order).
+    rate_limit : numpy.ndarray, shape (na,)
+        Actuator rate limits [scaled units / s].
+    interval : casadi.Function
+        The RK4 interval map ``(X, adot, h, c) -> X_next`` (also used by TVLQR for collocation).
+    degree, substeps : int
+        Collocation degree and RK4 sub-steps per interval (from the scenario).
+    layout : StageLayout
+        Where each quantity sits in the decision vector.
+    constants : dict
+        The scenario's numbers entering the stage functions (``q``), by name (see :meth:`constant_values`).
+    stage, final : casadi.Function
+        ``stage(z, zn, P) -> (g, f, energy, smoothness)`` and ``final(zN, P) -> (g, f)`` (SX).
+    nlp : dict
+        The CasADi NLP ``{"x": w, "p": [x0; c], "f", "g"}`` (MX).
+    metrics : casadi.Function
+        ``(w, c) -> (T [s], energy [J], smoothness [s])``.
+    g_names : list of str
+        A readable name for each constraint row (for :class:`ocp.solve.InfeasibleError`).
+    lbg, ubg : numpy.ndarray, shape (ng,)
+        Constraint bounds.
+    equality : list of bool
+        Which constraint rows are equalities (for FATROP).
+    lbx, ubx : numpy.ndarray, shape (size,)
+        Variable bounds with the initial actuators free (see :meth:`variable_bounds`).
     """
 
-    def __init__(self, scenario: Scenario, vehicle=None, transcription: str | None = None,
+    def __init__(self, scenario: Scenario, vehicle: auvsym.Vehicle | None = None, transcription: str | None = None,
                  intervals: int | None = None):
         self.scenario = scenario
         self.vehicle = vehicle if vehicle is not None else auvsym.load_vehicle(scenario.vehicle)
@@ -156,13 +247,45 @@ class DockingProblem:
 
     # ------------------------------------------------------------------ dock frame
     def index(self, name: str) -> int:
-        """Index of a reduced state or actuator name in the extended state ``X``."""
+        """Index of a reduced state or actuator name in the extended state ``X``.
+
+        Parameters
+        ----------
+        name : str
+            One of ``dyn.state_names`` (e.g. ``"z"``) or ``dyn.actuator_names`` (e.g. ``"n_prop"``).
+
+        Returns
+        -------
+        int
+            Row in ``X = [x_r; a]``.
+
+        Raises
+        ------
+        ValueError
+            ``name`` is neither (an inert state such as ``"phi"`` is not in ``X``).
+        """
         names = self.dyn.state_names + self.dyn.actuator_names
         return names.index(name)
 
-    def dock_frame(self, X, constants=None):
-        """(along, lateral, vertical, heading error, pitch) [m, rad] of extended states ``X`` (SX column,
-        or array with the state on the last axis); ``constants`` (default :attr:`constants`) give the dock."""
+    def dock_frame(self, X: ca.SX | ca.MX | np.ndarray, constants: dict | None = None) -> tuple:
+        """Dock-frame coordinates of extended states (see :mod:`ocp.scenario` for the frame).
+
+        Parameters
+        ----------
+        X : casadi.SX, casadi.MX or numpy.ndarray
+            One extended state as a column of length nX (SX, MX), or an array with the extended state
+            on the last axis, shape (..., nX).
+        constants : dict, optional
+            The dock's numbers (``dock_x``, ``dock_y`` [m], ``dock_depth`` [m], ``dock_heading`` [rad],
+            ``dock_cos``, ``dock_sin``), numbers or SX (default :attr:`constants`).
+
+        Returns
+        -------
+        tuple
+            ``(along, lateral, vertical, heading error, pitch)``: along the axis past the dock plane,
+            starboard of it and below it [m]; ``psi - dock heading`` and ``theta`` [rad]. Each is SX/MX or
+            an array of shape ``X.shape[:-1]``; lateral and heading error are 0 in 3DOF.
+        """
         k = self.constants if constants is None else constants
         get = (lambda n: X[self.index(n)]) if isinstance(X, (ca.SX, ca.MX)) else (lambda n: X[..., self.index(n)])
         x, z, theta = get("x"), get("z"), get("theta")
@@ -176,7 +299,14 @@ class DockingProblem:
         return along, lateral, z - k["dock_depth"], heading, theta
 
     def initial_state(self) -> np.ndarray:
-        """The scenario's initial reduced state ``x_r(0)`` (NED, body velocities), shape (nx,)."""
+        """The scenario's initial reduced state ``x_r(0)``.
+
+        Returns
+        -------
+        numpy.ndarray, shape (nx,)
+            In ``dyn.state_names`` order: surge ``u`` = the initial speed [m/s], other velocities 0; NED
+            position [m] and ``theta``, ``psi`` [rad] from the dock-frame start.
+        """
         s, d, ini = self.scenario, self.scenario.dock, self.scenario.initial
         x = np.zeros(self.dyn.nx)
         c, sn = math.cos(d["heading"]), math.sin(d["heading"])
@@ -191,12 +321,37 @@ class DockingProblem:
         return x
 
     def current(self) -> np.ndarray:
-        """The scenario's current in the model's current inputs, shape (nc,)."""
+        """The scenario's ocean current as the model's current inputs.
+
+        Returns
+        -------
+        numpy.ndarray, shape (nc,)
+            NED current [m/s] in ``model.current_names`` order (``current_x, current_y, current_z``; 3DOF
+            ``current_x, current_z``).
+        """
         ned = dict(zip(("current_x", "current_y", "current_z"), self.scenario.current_ned, strict=True))
         return np.array([ned[n] for n in self.model.current_names])
 
-    def ground_speed_along(self, X, c, constants=None):
-        """Speed over ground along the dock axis [m/s] (SX or DM) at extended state ``X`` in current ``c``."""
+    def ground_speed_along(self, X: ca.SX | ca.MX | ca.DM | np.ndarray, c: ca.SX | ca.MX | ca.DM | np.ndarray,
+                           constants: dict | None = None) -> ca.SX | ca.MX | ca.DM:
+        """Speed over ground along the dock axis (the terminal entry speed).
+
+        Parameters
+        ----------
+        X : casadi.SX, casadi.MX, casadi.DM or numpy.ndarray, shape (nX,)
+            Extended state (reduced state, then scaled actuators).
+        c : casadi.SX, casadi.MX, casadi.DM or numpy.ndarray, shape (nc,)
+            Ocean current [m/s] (``model.current_names`` order); an argument of the ODE, on which the
+            position rates do not depend.
+        constants : dict, optional
+            ``dock_cos``, ``dock_sin`` of the dock heading, numbers or SX (default :attr:`constants`).
+
+        Returns
+        -------
+        casadi.SX, casadi.MX or casadi.DM
+            Scalar [m/s]: the NED position rate ``J(eta) nu`` (the body velocities are over ground)
+            projected on the dock axis.
+        """
         k = self.constants if constants is None else constants
         xdot = self.dyn.ode(X, ca.DM.zeros(self.dyn.na), c, ca.DM(self.params))
         vx = xdot[self.index("x")]
@@ -204,8 +359,23 @@ class DockingProblem:
             return k["dock_cos"] * vx + k["dock_sin"] * xdot[self.index("y")]
         return vx
 
-    def power(self, X, constants=None):
-        """(propeller power, CTT power) [W] of extended state ``X`` (SX)."""
+    def power(self, X: ca.SX | ca.MX | np.ndarray, constants: dict | None = None) -> tuple:
+        """Shaft power of the propeller and ideal power of the cross-tunnel thrusters (module docstring).
+
+        Parameters
+        ----------
+        X : casadi.SX, casadi.MX or numpy.ndarray, shape (nX,)
+            Extended state; only the scaled actuators ``X[nx:]`` enter.
+        constants : dict, optional
+            ``prop_power`` [W/RPM^3], ``vctt_power``, ``hctt_power`` [W/RPM^3], numbers or SX (default
+            :attr:`constants`).
+
+        Returns
+        -------
+        tuple
+            ``(propeller power, CTT power)`` [W], each with ``|n|^3`` smoothed at 10 RPM; the CTT power is
+            the sum over the tunnels.
+        """
         k = self.constants if constants is None else constants
         scale = self.dyn.actuator_scale
 
@@ -246,7 +416,13 @@ class DockingProblem:
                 "hctt_power": veh["k_hctt"] ** 1.5 * momentum, "inv_rate": 1.0 / self.rate_limit}
 
     def constant_values(self) -> np.ndarray:
-        """:attr:`constants` flattened in order (the ``q`` part of the stage parameters ``P``)."""
+        """:attr:`constants` flattened in order (the ``q`` part of the stage parameters ``P``).
+
+        Returns
+        -------
+        numpy.ndarray, shape (nq,)
+            Scalars in insertion order, ``inv_rate`` (na values) expanded in place.
+        """
         return np.concatenate([np.ravel(v) for v in self.constants.values()]).astype(float)
 
     def _symbolic_constants(self, q: ca.SX) -> dict:
@@ -297,21 +473,52 @@ class DockingProblem:
         final = ca.Function("dock_final", [zN, P], [ca.vertcat(*terminal), cost], ["zN", "P"], ["g", "f"])
         return stage, final
 
-    def stage_parameters(self, current) -> ca.MX:
-        """The stage functions' parameter vector ``P = [c; q]`` for a current ``c`` (MX or numbers)."""
+    def stage_parameters(self, current: ca.MX | ca.SX | ca.DM | np.ndarray) -> ca.MX | ca.SX | ca.DM:
+        """The stage functions' parameter vector ``P = [c; q]``.
+
+        Parameters
+        ----------
+        current : casadi.MX, casadi.SX, casadi.DM or numpy.ndarray, shape (nc,)
+            Ocean current ``c`` [m/s] (``model.current_names`` order), symbolic or numbers.
+
+        Returns
+        -------
+        casadi.MX, casadi.SX or casadi.DM, shape (nc + nq, 1)
+            ``c`` stacked on :meth:`constant_values` (same type as ``current``; DM for numbers).
+        """
         return ca.vertcat(current, ca.DM(self.constant_values()))
 
-    def stage_variables(self, w):
-        """(Z, ZN, zN) of a decision vector: the stages' own variables (stage, N), the next stage's
-        leading ``[X; T]`` ((nX+1), N), and the terminal node (nX+1) (MX or DM)."""
+    def stage_variables(self, w: ca.MX | ca.DM) -> tuple[ca.MX | ca.DM, ca.MX | ca.DM, ca.MX | ca.DM]:
+        """The stage functions' arguments, cut from a decision vector.
+
+        Parameters
+        ----------
+        w : casadi.MX or casadi.DM, shape (size, 1)
+            Decision vector (see :class:`StageLayout`).
+
+        Returns
+        -------
+        Z : casadi.MX or casadi.DM, shape (stage, N)
+            Column k: stage k's own variables ``[X_k; T_k; adot_k; Xc_k]``.
+        ZN : casadi.MX or casadi.DM, shape (nX+1, N)
+            Column k: the next node's leading ``[X_{k+1}; T_{k+1}]``.
+        zN : casadi.MX or casadi.DM, shape (nX+1, 1)
+            The terminal node ``[X_N; T_N]``.
+        """
         lay = self.layout
         Z = ca.reshape(w[:lay.N * lay.stage], lay.stage, lay.N)
         zN = w[lay.N * lay.stage:]
         return Z, ca.horzcat(Z[:lay.nX + 1, 1:], zN), zN
 
     def derivatives(self) -> dict[str, ca.Function]:
-        """IPOPT's ``grad_f``, ``jac_g`` and ``hess_lag`` from compiled stage derivatives
-        (:func:`ocp.derivatives.nlp_derivatives`), built on first use and kept."""
+        """IPOPT's derivative functions from compiled stage derivatives, built on first use and kept.
+
+        Returns
+        -------
+        dict of casadi.Function
+            ``grad_f``, ``jac_g`` and ``hess_lag`` of :func:`ocp.derivatives.nlp_derivatives`, to pass as
+            nlpsol options. The first call compiles (or loads from the cache) the stage derivatives.
+        """
         if self._derivatives is None:
             self._derivatives = nlp_derivatives(self)
         return self._derivatives
@@ -384,16 +591,41 @@ class DockingProblem:
         self.lbx[:dyn.nx] = -np.inf
         self.ubx[:dyn.nx] = np.inf
 
-    def parameters(self, x0=None, current=None) -> np.ndarray:
-        """NLP parameter vector ``[x0; c]`` (defaults: the scenario's start and current)."""
+    def parameters(self, x0: np.ndarray | None = None, current: np.ndarray | None = None) -> np.ndarray:
+        """The NLP parameter vector ``[x0; c]``.
+
+        Parameters
+        ----------
+        x0 : numpy.ndarray, shape (nx,), optional
+            Initial reduced state [m/s, rad/s, m, rad] in ``dyn.state_names`` order (default
+            :meth:`initial_state`).
+        current : numpy.ndarray, shape (nc,), optional
+            Ocean current [m/s] in ``model.current_names`` order (default :meth:`current`).
+
+        Returns
+        -------
+        numpy.ndarray, shape (nx + nc,)
+        """
         x0 = self.initial_state() if x0 is None else np.asarray(x0, float)
         current = self.current() if current is None else np.asarray(current, float)
         return np.concatenate([x0, current])
 
-    def variable_bounds(self, a0=None):
-        """(lbx, ubx); the initial actuators (scaled) are fixed to ``a0`` when given, else free in their limits.
+    def variable_bounds(self, a0: np.ndarray | ca.SX | ca.MX | None = None) -> tuple:
+        """Bounds of the decision vector, optionally with the initial actuators fixed.
 
-        Works on numbers and on CasADi symbols (for the parametric solve)."""
+        Parameters
+        ----------
+        a0 : numpy.ndarray, casadi.SX or casadi.MX, shape (na,), optional
+            Initial actuator values [scaled units] (a symbol for the parametric solve). None leaves them
+            free within their limits.
+
+        Returns
+        -------
+        tuple
+            ``(lbx, ubx)``, each shape (size,): the attributes :attr:`lbx`, :attr:`ubx` themselves when
+            ``a0`` is None (do not modify them), numpy copies when ``a0`` is numbers, CasADi columns when
+            ``a0`` is symbolic.
+        """
         if a0 is None:
             return self.lbx, self.ubx
         nx, na = self.dyn.nx, self.dyn.na

@@ -26,7 +26,11 @@ _DEG = math.pi / 180.0
 
 
 class ScenarioError(AuvsymError, ValueError):
-    """A scenario file is malformed or asks for something impossible (names the file and key)."""
+    """A scenario file is malformed or asks for something impossible.
+
+    The message is one line naming the file (or ``<name> (bundled)``), the section and key, and the
+    allowed range or choices.
+    """
 
 
 # section -> key -> (default, minimum, maximum, factor to SI, unit shown in errors)
@@ -70,7 +74,47 @@ class Scenario:
 
     Sections are plain dicts of floats keyed as in the file but without ``_deg`` (angles in rad):
     ``dock``, ``funnel``, ``terminal``, ``initial``, ``current``, ``limits``, ``objective``, ``time``,
-    ``discretisation``, ``energy_model``. ``final_time`` is None for a free final time.
+    ``discretisation``, ``energy_model``. ``final_time`` is None for a free final time. Build one with
+    :func:`load_scenario` (or :func:`parse_scenario`), not by hand: the constructor does not validate.
+
+    Attributes
+    ----------
+    name : str
+        The file's ``name`` (default: the file stem).
+    description : str
+        Free text from the file (may be empty).
+    origin : str
+        Where it came from: the file path, or ``"<name> (bundled)"`` (used in error messages).
+    vehicle : str
+        Name or path of the planning vehicle, for :func:`auvsym.load_vehicle`.
+    dof : int
+        6 (full model) or 3 (vertical plane ``u w q x z theta``).
+    dock : dict
+        ``x``, ``y`` [m] (NED north, east), ``depth`` [m] (positive down), ``heading`` [rad] of the dock axis.
+    funnel : dict
+        ``mouth_radius`` [m], ``half_angle`` [rad] of the cone, ``length`` [m] along the axis.
+    terminal : dict
+        Tolerances at the dock plane: ``lateral_tol``, ``vertical_tol`` [m], ``heading_tol``,
+        ``pitch_tol`` [rad]; entry ground speed along the axis between ``speed_min`` and ``speed_max`` [m/s].
+    initial : dict
+        Start in the dock frame: ``along`` [m] (<= 0, before the dock plane), ``lateral``, ``vertical``
+        [m]; ``heading`` [rad] relative to the dock axis, ``pitch`` [rad]; surge ``speed`` [m/s].
+    current : dict
+        Ocean current ``north``, ``east``, ``down`` [m/s] (NED).
+    limits : dict
+        ``pitch_max`` [rad], ``depth_min``, ``seabed_depth`` [m]; ``n_prop_min``, ``n_prop_max`` [RPM],
+        ``fin_max`` [rad], ``ctt_max`` [RPM]; rates ``n_prop_rate`` [RPM/s], ``fin_rate`` [rad/s],
+        ``ctt_rate`` [RPM/s].
+    objective : dict
+        ``kind`` ("time", "energy", "smoothness" or "weighted") and the weights ``time`` [1/s],
+        ``energy`` [1/J], ``smoothness`` and ``centring`` (dimensionless).
+    time : dict
+        ``final`` ("free" or a fixed final time [s]), bounds ``min`` and ``max`` [s] of a free final time.
+    discretisation : dict
+        ``intervals`` (N), ``transcription`` ("shooting" or "collocation"), RK4 ``substeps`` per
+        interval, collocation ``degree``.
+    energy_model : dict
+        ``ctt_tunnel_diameter`` [m] of the momentum-theory CTT power.
     """
 
     name: str
@@ -91,6 +135,7 @@ class Scenario:
 
     @property
     def final_time(self) -> float | None:
+        """The fixed final time [s], or None when it is free (``time.final = "free"``)."""
         return None if self.time["final"] == "free" else float(self.time["final"])
 
     @property
@@ -98,9 +143,26 @@ class Scenario:
         """Ocean current (north, east, down) [m/s]."""
         return (self.current["north"], self.current["east"], self.current["down"])
 
-    def with_changes(self, **sections) -> Scenario:
-        """A copy with some keys changed, e.g. ``with_changes(initial={"speed": 1.0})`` (SI units),
-        validated like a file."""
+    def with_changes(self, **sections: dict[str, float | str]) -> Scenario:
+        """A copy with some keys of some sections changed, e.g. ``with_changes(initial={"speed": 1.0})``.
+
+        Parameters
+        ----------
+        **sections : dict
+            Section name (``dock``, ``initial``, ...) -> ``{key: value}`` merged into that section. Keys
+            and units are the SI ones of the attributes (``heading`` [rad], not ``heading_deg``).
+
+        Returns
+        -------
+        Scenario
+            The changed copy (``self`` is unchanged).
+
+        Raises
+        ------
+        ScenarioError
+            The result fails the cross-key checks of a file (e.g. ``speed_min > speed_max``). Only those:
+            the values are not range-checked one by one and unknown keys are not rejected.
+        """
         updated = {name: {**getattr(self, name), **values} for name, values in sections.items()}
         scenario = replace(self, **updated)
         _check_consistency(scenario, self.origin)
@@ -108,13 +170,30 @@ class Scenario:
 
 
 def bundled_scenarios() -> list[str]:
-    """Names of the scenarios shipped in ``ocp/scenarios``."""
+    """Names of the scenarios shipped in ``ocp/scenarios``.
+
+    Returns
+    -------
+    list of str
+        Sorted names (file stems), each accepted by :func:`load_scenario`.
+    """
     folder = resources.files("ocp") / "scenarios"
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
 def load_scenario(name_or_path: str | Path = DEFAULT_SCENARIO) -> Scenario:
     """Load a bundled scenario by name or a scenario TOML file by path and validate it.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A path ending in ``.toml`` or naming an existing file, else the name of a bundled scenario
+        (:func:`bundled_scenarios`; default ``"default"``). Files use degrees, RPM, metres and seconds.
+
+    Returns
+    -------
+    Scenario
+        Validated, in SI units and radians.
 
     Raises
     ------
@@ -142,7 +221,20 @@ def load_scenario(name_or_path: str | Path = DEFAULT_SCENARIO) -> Scenario:
 
 
 def parse_scenario(document: dict, label: str = "<scenario>") -> Scenario:
-    """Validate a parsed TOML document (see :func:`load_scenario`)."""
+    """Validate a parsed TOML document (see :func:`load_scenario`).
+
+    Parameters
+    ----------
+    document : dict
+        The TOML tables as from :func:`tomllib.loads` (file units: degrees, RPM, m, s).
+    label : str
+        Names the source in error messages.
+
+    Returns
+    -------
+    Scenario
+        Validated, in SI units and radians.
+    """
     unknown = [k for k in document if k not in _SPEC and k not in _TOP]
     if unknown:
         raise ScenarioError(f"{label}: unknown section {unknown[0]!r}; allowed: {', '.join([*_TOP, *_SPEC])}")

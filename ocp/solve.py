@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import casadi as ca
 import numpy as np
@@ -13,6 +14,7 @@ from auvsym.errors import AuvsymError
 
 from .guess import autopilot_guess
 from .problem import DockingProblem
+from .scenario import Scenario
 
 __all__ = ["Solution", "Solver", "InfeasibleError", "solve"]
 
@@ -26,7 +28,19 @@ _WARM = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5, "ipopt.war
 
 
 class InfeasibleError(AuvsymError, ValueError):
-    """The solver found no feasible trajectory; ``binding`` names the most violated constraint."""
+    """The solver found no feasible trajectory; ``binding`` names the most violated constraint.
+
+    Parameters
+    ----------
+    message : str
+        One line naming the scenario, the solver status and the binding constraint.
+    binding : str
+        Name of the most violated constraint row (from ``DockingProblem.g_names``).
+    violation : float
+        Its violation at the returned point (in the constraint's units).
+    solution : Solution
+        The solver's last iterate (``success`` False), e.g. for plotting what went wrong.
+    """
 
     def __init__(self, message: str, binding: str, violation: float, solution: Solution):
         super().__init__(message)
@@ -41,28 +55,36 @@ class Solution:
 
     Attributes
     ----------
-    w : numpy.ndarray
+    w : numpy.ndarray, shape (size,)
         Decision vector (see :class:`ocp.problem.StageLayout`).
     X : numpy.ndarray, shape (N+1, nX)
-        Extended states at the nodes (reduced state, scaled actuators).
+        Extended states at the nodes: the reduced state (``problem.dyn.state_names``: body velocities
+        [m/s, rad/s], NED position [m], Euler angles [rad]), then the scaled actuators
+        (``problem.dyn.actuator_names``; physical value = ``problem.dyn.actuator_scale * a`` [RPM, rad]).
     adot : numpy.ndarray, shape (N, na)
-        Actuator rates [scaled units / s].
+        Actuator rates [scaled units / s], constant over each interval.
     T : float
         Final time [s].
     t : numpy.ndarray, shape (N+1,)
-        Node times [s].
+        Node times [s], ``linspace(0, T, N+1)``.
     success : bool
+        The solver reported success.
     status : str
-        Solver return status.
+        Solver return status (IPOPT's name, e.g. ``"Solve_Succeeded"``; FATROP's code when it failed).
     iterations : int
+        Solver iterations (-1 when not reported).
     solve_time : float
         Wall time of the solver call [s] (excluding the guess and building).
     cost, energy, smoothness : float
-        Objective, propulsion energy [J], smoothness integral [s].
+        Objective (dimensionless), propulsion energy [J], smoothness integral [s].
     max_violation : float
-        Largest constraint violation at the returned point.
-    lam_g, lam_x : numpy.ndarray
-        Multipliers (for warm starts).
+        Largest constraint violation at the returned point (in each constraint's units).
+    lam_g : numpy.ndarray, shape (ng,)
+        Constraint multipliers (for warm starts).
+    lam_x : numpy.ndarray, shape (size,)
+        Bound multipliers (for warm starts).
+    current : numpy.ndarray, shape (nc,)
+        The ocean current [m/s] the plan was solved for (``model.current_names`` order).
     """
 
     w: np.ndarray
@@ -89,7 +111,9 @@ class Solver:
     Parameters
     ----------
     problem : DockingProblem
+        The NLP to solve.
     solver : {"ipopt", "fatrop"}
+        The CasADi nlpsol plugin.
     warm : bool
         Build the IPOPT variant tuned for warm starts (``warm_start_init_point``); FATROP ignores it
         apart from a smaller ``mu_init``.
@@ -100,10 +124,23 @@ class Solver:
         once per model structure and mapped over the horizon; "casadi": CasADi differentiates the NLP
         and evaluates it in its virtual machine (no compiler needed, ~5x slower per iteration).
         FATROP always differentiates the NLP itself.
+
+    Attributes
+    ----------
+    problem : DockingProblem
+    name : str
+        "ipopt" or "fatrop".
+    solver : casadi.Function
+        The nlpsol instance.
+
+    Raises
+    ------
+    ValueError
+        Unknown ``solver`` or ``derivatives``.
     """
 
     def __init__(self, problem: DockingProblem, solver: str = "ipopt", warm: bool = False,
-                 options: dict | None = None, derivatives: str = "compiled"):
+                 options: dict | None = None, derivatives: str = "compiled") -> None:
         if solver not in ("ipopt", "fatrop"):
             raise ValueError(f"solver must be 'ipopt' or 'fatrop', not {solver!r}")
         if derivatives not in ("compiled", "casadi"):
@@ -119,12 +156,33 @@ class Solver:
         opts.update(options or {})
         self.solver = ca.nlpsol(f"dock_{solver}", solver, problem.nlp, opts)
 
-    def solve(self, guess: np.ndarray | Solution | None = None, x0=None, a0=None, current=None,
-              check: bool = True) -> Solution:
-        """Solve from ``guess`` (decision vector or a previous :class:`Solution`; default: autopilot guess).
+    def solve(self, guess: np.ndarray | Solution | None = None, x0: np.ndarray | None = None,
+              a0: np.ndarray | None = None, current: np.ndarray | None = None, check: bool = True) -> Solution:
+        """Solve from an initial guess.
 
-        ``x0`` (reduced state), ``a0`` (scaled actuators; None leaves them free) and ``current`` default
-        to the scenario's. With ``check`` an infeasible result raises :class:`InfeasibleError`.
+        Parameters
+        ----------
+        guess : numpy.ndarray, shape (size,), or Solution, optional
+            A decision vector, or a previous :class:`Solution` (its multipliers are passed too, for a
+            warm start). Default: :func:`ocp.guess.autopilot_guess` from ``x0`` in ``current``.
+        x0 : numpy.ndarray, shape (nx,), optional
+            Initial reduced state [m/s, rad/s, m, rad] (default: the scenario's start).
+        a0 : numpy.ndarray, shape (na,), optional
+            Initial actuator values [scaled units]; None leaves them free within their limits.
+        current : numpy.ndarray, shape (nc,), optional
+            Ocean current [m/s] (default: the scenario's).
+        check : bool
+            Raise :class:`InfeasibleError` when the solver does not report success.
+
+        Returns
+        -------
+        Solution
+
+        Raises
+        ------
+        InfeasibleError
+            With ``check``, when the solve failed; it names the most violated constraint and carries the
+            last iterate.
         """
         problem = self.problem
         args = {"lbg": problem.lbg, "ubg": problem.ubg}
@@ -163,8 +221,15 @@ class Solver:
         return solution
 
     def parametric(self) -> ca.Function:
-        """The solve as one CasADi Function ``dock_solve(w0, x0, a0, c) -> (w, cost)`` (initial actuators fixed),
-        for fast repeated solves from compiled or embedded code."""
+        """The solve as one CasADi Function, for fast repeated solves from compiled or embedded code.
+
+        Returns
+        -------
+        casadi.Function
+            ``dock_solve(w0 (size,), x0 (nx,), a0 (na,), c (nc,)) -> (w (size,), cost)``: initial guess,
+            initial reduced state, initial actuators [scaled units] (fixed), current [m/s]. No multipliers
+            are passed in (a cold start from ``w0``) and failures are not reported.
+        """
         problem = self.problem
         w0 = ca.MX.sym("w0", problem.layout.size)
         x0 = ca.MX.sym("x0", problem.dyn.nx)
@@ -176,9 +241,35 @@ class Solver:
                            ["w", "cost"])
 
 
-def solve(scenario, solver: str = "ipopt", transcription: str | None = None, guess: str = "autopilot",
-          **problem_options) -> tuple[DockingProblem, Solution]:
-    """Build and solve a scenario in one call; returns (problem, solution). See :class:`Solver`."""
+def solve(scenario: Scenario, solver: str = "ipopt", transcription: str | None = None, guess: str = "autopilot",
+          **problem_options: Any) -> tuple[DockingProblem, Solution]:
+    """Build and solve a scenario in one call.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        From :func:`ocp.load_scenario`.
+    solver : {"ipopt", "fatrop"}
+        See :class:`Solver` (IPOPT uses the compiled stage derivatives).
+    transcription : {"shooting", "collocation"}, optional
+        Overrides the scenario's.
+    guess : {"autopilot", "straight"}
+        Initial guess: the simulated line-of-sight autopilot (:func:`ocp.guess.autopilot_guess`), or a
+        straight line to the dock (:func:`ocp.guess.straight_line_guess`). Any other value is taken as
+        "autopilot".
+    **problem_options : Any
+        Passed to :class:`DockingProblem` (``vehicle``, ``intervals``).
+
+    Returns
+    -------
+    problem : DockingProblem
+    solution : Solution
+
+    Raises
+    ------
+    InfeasibleError
+        The solver found no feasible trajectory.
+    """
     from .guess import straight_line_guess
 
     problem = DockingProblem(scenario, transcription=transcription, **problem_options)

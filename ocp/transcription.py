@@ -25,6 +25,7 @@ import numpy as np
 
 from auvsym.codegen.functions import rk4
 from auvsym.codegen.translate import CasadiModel
+from auvsym.model import Model
 
 __all__ = ["ExtendedDynamics", "extended_dynamics", "shooting_interval", "collocation_interval"]
 
@@ -36,16 +37,21 @@ class ExtendedDynamics:
     Attributes
     ----------
     ode : casadi.Function
-        ``(X[nX], adot[na], c[nc], p[np]) -> Xdot[nX]`` with ``X = [x_r; a]``.
+        ``(X[nX], adot[na], c[nc], p[np]) -> Xdot[nX]`` with ``X = [x_r; a]``: ``x_r`` body velocities
+        [m/s, rad/s], NED position [m], Euler angles [rad]; ``a`` scaled actuators; ``adot`` their rates
+        [scaled units / s] (so ``Xdot[nx:] = adot``); ``c`` NED current [m/s]; ``p`` the model's
+        parameters (``model.param_names`` order).
     state_names : tuple of str
-        Names of ``x_r`` (the model's states minus the inert ones).
+        Names of ``x_r`` (the model's states minus the inert ones): 6DOF ``u v w q r x y z theta psi``,
+        3DOF ``u w q x z theta``.
     actuator_names : tuple of str
-        Names of ``a``.
+        Names of ``a`` (``model.actuator_names``).
     actuator_scale : numpy.ndarray, shape (na,)
         Physical value of one scaled unit (RPM or rad): ``a_physical = scale * a``.
-    keep : numpy.ndarray of int
+    keep : numpy.ndarray of int, shape (nx,)
         Indices of ``x_r`` in the model's full state vector.
     model : auvsym.Model
+        The model the ODE was built from (with current inputs).
     """
 
     ode: ca.Function
@@ -53,40 +59,68 @@ class ExtendedDynamics:
     actuator_names: tuple[str, ...]
     actuator_scale: np.ndarray
     keep: np.ndarray
-    model: object
+    model: Model
 
     @property
     def nx(self) -> int:
+        """Number of reduced states ``x_r``."""
         return len(self.state_names)
 
     @property
     def na(self) -> int:
+        """Number of actuators ``a`` (and of rates ``adot``)."""
         return len(self.actuator_names)
 
     @property
     def nX(self) -> int:
+        """Size of the extended state ``X = [x_r; a]``, ``nx + na``."""
         return self.nx + self.na
 
     @property
     def nc(self) -> int:
+        """Number of current inputs ``c`` (3 in 6DOF, 2 in 3DOF)."""
         return len(self.model.current_names)
 
     def full_state(self, x_reduced: np.ndarray) -> np.ndarray:
-        """Insert the inert states (zeros): shape (..., nx) -> (..., n_model_states)."""
+        """Insert the inert states (zeros) to get the model's full state.
+
+        Parameters
+        ----------
+        x_reduced : numpy.ndarray, shape (..., nx)
+            Reduced states (``state_names`` order) on the last axis.
+
+        Returns
+        -------
+        numpy.ndarray, shape (..., n_model_states)
+            In ``model.state_names`` order, the inert states (p, phi) zero.
+        """
         x_reduced = np.asarray(x_reduced, float)
         full = np.zeros(x_reduced.shape[:-1] + (len(self.model.state_names),))
         full[..., self.keep] = x_reduced
         return full
 
 
-def extended_dynamics(model, actuator_scale: dict[str, float]) -> ExtendedDynamics:
+def extended_dynamics(model: Model, actuator_scale: dict[str, float]) -> ExtendedDynamics:
     """Build the extended ODE of ``model`` (an :class:`auvsym.Model` with ``current=True``).
 
     Parameters
     ----------
     model : auvsym.Model
+        Built with ``current=True`` (the default). Its actuator inputs become the scaled states ``a``;
+        force inputs, if any, are held at 0.
     actuator_scale : dict
-        Actuator name -> physical value of one scaled unit (e.g. 2000 RPM, 0.237 rad).
+        Actuator name -> physical value of one scaled unit [RPM or rad] (e.g. 2000 RPM, 0.237 rad),
+        for every name in ``model.actuator_names``.
+
+    Returns
+    -------
+    ExtendedDynamics
+        The SX ODE of ``X = [x_r; a]`` with the inert states dropped and the actuators scaled.
+
+    Raises
+    ------
+    ValueError
+        The model has no current inputs.
     """
     if not model.current_names:
         raise ValueError("the docking problems need a model built with current=True")
@@ -118,6 +152,21 @@ def shooting_interval(dyn: ExtendedDynamics, params: np.ndarray, substeps: int) 
     """RK4 over one interval: ``F(X, adot, h, c) -> X_next`` with the vehicle parameters ``params`` fixed.
 
     Fixing the parameters as numbers lets CasADi fold the constant products (fewer instructions).
+
+    Parameters
+    ----------
+    dyn : ExtendedDynamics
+        The extended ODE.
+    params : numpy.ndarray, shape (n_p,)
+        The model's parameter values (``model.param_names`` order).
+    substeps : int
+        RK4 steps of length ``h / substeps`` per interval.
+
+    Returns
+    -------
+    casadi.Function
+        SX ``(X (nX,), adot (na,), h [s], c (nc,) [m/s]) -> X_next (nX,)`` with ``adot`` [scaled units / s]
+        held constant over the interval.
     """
     X = ca.SX.sym("X", dyn.nX)
     adot = ca.SX.sym("adot", dyn.na)
@@ -140,6 +189,22 @@ def collocation_interval(dyn: ExtendedDynamics, params: np.ndarray, degree: int)
 
     ``G(X, adot, Xc, h, c) -> (X_next, residual)`` with ``Xc`` the ``degree`` collocation states stacked
     (shape ``degree * nX``); ``residual`` (same shape) must be zero.
+
+    Parameters
+    ----------
+    dyn : ExtendedDynamics
+        The extended ODE.
+    params : numpy.ndarray, shape (n_p,)
+        The model's parameter values (``model.param_names`` order), fixed as numbers.
+    degree : int
+        Number of Legendre collocation points per interval.
+
+    Returns
+    -------
+    casadi.Function
+        SX ``(X (nX,), adot (na,), Xc (degree*nX,), h [s], c (nc,) [m/s]) -> (X_next (nX,),
+        residual (degree*nX,))``; ``X_next`` is the collocation polynomial at the end of the interval and
+        ``residual`` is ``h f(Xc_j) - (polynomial slope at point j)``, in state units.
     """
     tau = np.append(0.0, ca.collocation_points(degree, "legendre"))
     C = np.zeros((degree + 1, degree + 1))
@@ -171,5 +236,16 @@ def collocation_interval(dyn: ExtendedDynamics, params: np.ndarray, degree: int)
 
 
 def collocation_times(degree: int) -> np.ndarray:
-    """Fractions of the interval at which the collocation states sit, shape (degree,)."""
+    """Fractions of the interval at which the collocation states sit.
+
+    Parameters
+    ----------
+    degree : int
+        Number of Legendre collocation points.
+
+    Returns
+    -------
+    numpy.ndarray, shape (degree,)
+        Points in (0, 1), increasing.
+    """
     return np.asarray(ca.collocation_points(degree, "legendre"), float)

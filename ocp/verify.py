@@ -30,10 +30,23 @@ _OVERRUN = 10.0  # s: how long to keep flying after the planned final time looki
 
 
 def defects(problem: DockingProblem, solution: Solution) -> np.ndarray:
-    """Per-interval integration defect ``|X_sim(t_{k+1}) - X_{k+1}|_inf`` on the exact model, shape (N,).
+    """Per-interval integration defect ``|X_sim(t_{k+1}) - X_{k+1}|_inf`` on the exact model.
 
     Each interval is integrated by CVODES (reltol 1e-10) over a normalised time so one integrator
     serves every interval length.
+
+    Parameters
+    ----------
+    problem : DockingProblem
+        The problem ``solution`` solves (its planning model and parameters are integrated).
+    solution : Solution
+        Node states ``X``, rates ``adot``, final time ``T`` and ``current`` of the plan.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N,)
+        Largest absolute gap over the extended state of each interval, in the states' own units mixed
+        (m/s, rad/s, m, rad, scaled actuators).
     """
     dyn = problem.dyn
     X = ca.SX.sym("X", dyn.nX)
@@ -50,11 +63,31 @@ def defects(problem: DockingProblem, solution: Solution) -> np.ndarray:
     return np.array(out)
 
 
-def tvlqr_gains(problem: DockingProblem, solution: Solution, Q=None, R=None, Qf=None) -> np.ndarray:
-    """Time-varying LQR gains ``K_k`` (shape (N, na, nX)) for ``adot = adot_k - K_k (X - X_k)``.
+def tvlqr_gains(problem: DockingProblem, solution: Solution, Q: np.ndarray | None = None,
+                R: np.ndarray | None = None, Qf: np.ndarray | None = None) -> np.ndarray:
+    """Time-varying LQR gains ``K_k`` for ``adot = adot_k - K_k (X - X_k)``.
 
-    Default weights: 1/(5 cm)^2 on positions, 1/(1 deg)^2 on angles, 1/(0.1)^2 on velocities
-    (m/s, rad/s), 1 on scaled actuators; R = 1/rate_limit^2; Qf = 10 Q.
+    The discrete Riccati recursion runs backwards on the linearisations ``(A_k, B_k)`` of the RK4
+    interval map ``problem.interval`` (step ``T / N``) along the plan.
+
+    Parameters
+    ----------
+    problem : DockingProblem
+        Supplies the interval map, the state names and the rate limits.
+    solution : Solution
+        The plan to track.
+    Q : numpy.ndarray, shape (nX, nX), optional
+        Stage state weight. Default diagonal: 1/(5 cm)^2 on positions [1/m^2], 1/(1 deg)^2 on
+        ``theta``, ``psi`` [1/rad^2], 1/(0.1)^2 on velocities (m/s, rad/s), 1 on scaled actuators.
+    R : numpy.ndarray, shape (na, na), optional
+        Rate weight, default ``diag(1 / rate_limit^2)`` [(s / scaled unit)^2].
+    Qf : numpy.ndarray, shape (nX, nX), optional
+        Terminal weight, default ``10 Q``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (N, na, nX)
+        ``K_k`` [scaled units / s per state unit].
     """
     dyn = problem.dyn
     if Q is None:
@@ -80,17 +113,48 @@ def tvlqr_gains(problem: DockingProblem, solution: Solution, Q=None, R=None, Qf=
 
 @dataclass(frozen=True)
 class Plant:
-    """The simulated vehicle: a one-step RK4 map of its extended ODE, its current, its parameters."""
+    """The simulated vehicle: a one-step RK4 map of its extended ODE, its current, its parameters.
+
+    Attributes
+    ----------
+    step : casadi.Function
+        ``(X (nX,), adot (na,), h [s], c (nc,)) -> X_next (nX,)``: RK4 with 4 sub-steps over ``h``.
+    current : numpy.ndarray, shape (nc,)
+        The plant's ocean current [m/s] (``model.current_names`` order).
+    params : numpy.ndarray, shape (n_p,)
+        The plant's model parameters (``model.param_names`` order).
+    """
 
     step: ca.Function
     current: np.ndarray
     params: np.ndarray
 
 
-def make_plant(problem: DockingProblem, params=None, current=None) -> Plant:
-    """A plant for closed-loop runs: the planning model with parameter values ``params`` (default: the
-    planning ones; see ``problem.model.param_names``) in ``current`` (default: the planned current).
-    Its step integrates one feedback period with RK4 sub-steps."""
+def make_plant(problem: DockingProblem, params: np.ndarray | None = None,
+               current: np.ndarray | None = None) -> Plant:
+    """A plant for closed-loop runs: the planning model with other parameters, in another current.
+
+    Its step integrates one feedback period with RK4 sub-steps.
+
+    Parameters
+    ----------
+    problem : DockingProblem
+        Supplies the extended ODE (model structure) and the defaults.
+    params : numpy.ndarray, shape (n_p,), optional
+        Model parameter values in ``problem.model.param_names`` order (default: the planning ones,
+        ``problem.params``), e.g. perturbed coefficients.
+    current : numpy.ndarray, shape (nc,), optional
+        Ocean current [m/s] in ``problem.model.current_names`` order (default: the scenario's).
+
+    Returns
+    -------
+    Plant
+
+    Raises
+    ------
+    ValueError
+        ``params`` or ``current`` has the wrong number of values.
+    """
     dyn = problem.dyn
     params = problem.params if params is None else np.asarray(params, float)
     if params.shape != problem.params.shape:
@@ -109,8 +173,10 @@ class DockingOutcome:
 
     Attributes
     ----------
-    t, X : numpy.ndarray
-        Simulated times [s] (M,) and extended states (M, nX).
+    t : numpy.ndarray, shape (M,)
+        Simulated times [s].
+    X : numpy.ndarray, shape (M, nX)
+        Simulated extended states (reduced state [m/s, rad/s, m, rad], then scaled actuators).
     reached : bool
         The path crossed the dock plane (within the planned time plus an overrun).
     time : float
@@ -122,7 +188,11 @@ class DockingOutcome:
     speed : float
         Ground speed along the axis at the crossing [m/s].
     captured : bool
-        Inside the mouth radius, |heading error| <= heading limit, speed <= speed_max + 0.05 m/s.
+        Reached, inside the mouth radius, |heading error| <= the heading limit of the run (default 5 deg)
+        and speed <= ``terminal.speed_max`` + 0.05 m/s. Pitch is not checked.
+
+    When the plane was not reached, the offsets, angles and speed are those where the path came closest
+    to the plane (largest ``along``).
     """
 
     t: np.ndarray
@@ -138,9 +208,12 @@ class DockingOutcome:
 
     @property
     def radial(self) -> float:
+        """Radial offset from the dock axis at the crossing, ``hypot(lateral, vertical)`` [m]."""
         return math.hypot(self.lateral, self.vertical)
 
     def summary(self) -> str:
+        """One line for reports: offsets [cm], heading error and pitch [deg], entry speed [m/s], crossing
+        time [s] and whether the vehicle was captured (or that the dock plane was not reached)."""
         if not self.reached:
             return f"did not reach the dock plane (closest {-self.X[-1, 0]:.2f} m short)"
         return (f"lateral {self.lateral * 100:+.2f} cm, vertical {self.vertical * 100:+.2f} cm, heading "
@@ -175,12 +248,33 @@ def _clip_actuators(problem, X):
     return X
 
 
-def track_tvlqr(problem: DockingProblem, solution: Solution, plant: Plant | None = None, x0=None,
-                gains: np.ndarray | None = None, heading_limit: float = math.radians(5)) -> DockingOutcome:
+def track_tvlqr(problem: DockingProblem, solution: Solution, plant: Plant | None = None,
+                x0: np.ndarray | None = None, gains: np.ndarray | None = None,
+                heading_limit: float = math.radians(5)) -> DockingOutcome:
     """Fly ``solution`` with TVLQR feedback on ``plant`` from ``x0`` (default: the planned start).
 
     The feedback is updated ``4`` times per interval against the linearly interpolated reference;
-    actuator rates and values are saturated at their limits.
+    actuator rates and values are saturated at their limits. After the planned time the actuators are
+    held until the dock plane is crossed (at most 10 s more).
+
+    Parameters
+    ----------
+    problem : DockingProblem
+        The problem ``solution`` solves.
+    solution : Solution
+        The plan (reference states and feed-forward rates).
+    plant : Plant, optional
+        The simulated vehicle (default :func:`make_plant`: the planning model in the planned current).
+    x0 : numpy.ndarray, shape (nx,), optional
+        Initial reduced state [m/s, rad/s, m, rad]; the initial actuators are the plan's.
+    gains : numpy.ndarray, shape (N, na, nX), optional
+        Feedback gains (default :func:`tvlqr_gains` with its default weights).
+    heading_limit : float
+        Largest heading error [rad] that counts as captured.
+
+    Returns
+    -------
+    DockingOutcome
     """
     plant = make_plant(problem) if plant is None else plant
     gains = tvlqr_gains(problem, solution) if gains is None else gains
@@ -209,11 +303,29 @@ def track_tvlqr(problem: DockingProblem, solution: Solution, plant: Plant | None
 
 
 def run_mpc(problem: DockingProblem, solution: Solution, plant: Plant | None = None, period: float = 1.0,
-            solver: str = "ipopt", heading_limit: float = math.radians(5), min_horizon: float | None = None):
+            solver: str = "ipopt", heading_limit: float = math.radians(5),
+            min_horizon: float | None = None) -> tuple[DockingOutcome, list[float], list[int]]:
     """Receding-horizon MPC: every ``period`` s re-solve from the measured state (actuators fixed to their
     current values) in the plant's current (measured, e.g. by a DVL), warm-started from the previous
     solution, and apply its rates (with the TVLQR of the new plan between re-solves). Stops re-planning
     when less than ``min_horizon`` s remain (default: the scenario's ``time.min`` plus one period).
+
+    Parameters
+    ----------
+    problem : DockingProblem
+        The NLP re-solved every period (same number of intervals N).
+    solution : Solution
+        The first plan, flown from its initial state.
+    plant : Plant, optional
+        The simulated vehicle (default :func:`make_plant`).
+    period : float
+        Time between re-solves [s].
+    solver : {"ipopt", "fatrop"}
+        Solver of the re-solves (a warm-start :class:`ocp.solve.Solver`).
+    heading_limit : float
+        Largest heading error [rad] that counts as captured.
+    min_horizon : float, optional
+        Remaining planned time [s] below which the last plan is flown to its end without re-solving.
 
     Returns
     -------
@@ -221,6 +333,7 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Plant | None = N
     solve_times : list of float
         Wall time of every re-solve [s].
     iterations : list of int
+        Solver iterations of every re-solve.
     """
     plant = make_plant(problem) if plant is None else plant
     min_horizon = problem.scenario.time["min"] + period if min_horizon is None else min_horizon

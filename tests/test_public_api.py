@@ -23,7 +23,9 @@ MODULES = ["auvsym", "auvsym.analysis", "auvsym.analysis.reynolds", "auvsym.anal
            "auvsym.codegen.csource", "auvsym.codegen.functions", "auvsym.codegen.generated_model",
            "auvsym.codegen.translate",
            "auvsym.ident", "auvsym.ident.log", "auvsym.ident.simulate", "auvsym.ident.synthetic",
-           "auvsym.ident.thrust", "auvsym.ident.trajectory", "auvsym.ident.variant"]
+           "auvsym.ident.thrust", "auvsym.ident.trajectory", "auvsym.ident.variant",
+           "ocp", "ocp.scenario", "ocp.problem", "ocp.derivatives", "ocp.transcription", "ocp.solve",
+           "ocp.verify", "ocp.plots"]
 
 
 def _public_objects():
