@@ -203,3 +203,14 @@ def test_study_horizon_grows_with_the_approach_duration(small):
     assert horizon_intervals(small, 1000.0) == 100  # a guess that circles for minutes is capped
     long = horizon_intervals(small, 60.0)
     assert long % 25 == 0 and 60.0 / long <= INTERVAL < 60.0 / (long - 25)
+
+
+def test_a_run_short_of_the_dock_reports_its_distance(small):
+    problem = ocp.DockingProblem(small)
+    X = np.zeros((5, problem.dyn.nX))
+    X[:, problem.index("x")] = problem.scenario.dock["x"] - np.array([10.0, 8.0, 5.0, 3.0, 3.5])
+    X[:, problem.index("u")] = 1.5
+    outcome = verify._outcome(problem, np.arange(5.0), X, problem.current(), math.radians(5))
+    assert not outcome.reached and not outcome.captured
+    assert outcome.shortfall == pytest.approx(3.0)
+    assert "3.00 m short" in outcome.summary()
