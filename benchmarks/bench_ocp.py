@@ -118,31 +118,38 @@ def capture_study():
     print(f"wrote dock_study_bench.csv and {write_capture_map('dock_study_bench_map.png', result)}")
 
 
+def cross_current(result, speed, angle):
+    """D3: the plan flown through a current it did not know, by TVLQR, the re-solving MPC and the RTI MPC."""
+    problem, sol = result
+    c = speed * np.array([math.cos(math.radians(angle)), math.sin(math.radians(angle)), 0.0])
+    plant = make_plant(problem, current=c)
+    lqr = track_tvlqr(problem, sol, plant)
+    print(f"D3 (N = {problem.N}) current {speed} m/s at {angle} deg: TVLQR without replanning "
+          f"{lqr.radial * 100:6.1f} cm, {math.degrees(lqr.heading):+5.2f} deg")
+    for label, real_time in (("MPC, IPOPT re-solve", False), ("MPC, real-time iteration", True)):
+        mpc, times, its, resolved = run_mpc(problem, sol, plant, period=1.0, real_time=real_time)
+        rti = [t for t, r in zip(times, resolved, strict=True) if not r]
+        detail = (f"median {np.median(rti) * 1e3:.1f} ms / {np.median(its):.0f} QP it, "
+                  f"{sum(resolved)} fallback re-solves" if real_time else
+                  f"median {np.median(times) * 1e3:.0f} ms / {np.median(its):.0f} it "
+                  f"({np.median(np.array(times) / np.maximum(its, 1)) * 1e3:.1f} ms per iteration)")
+        print(f"{'':32s} {label}: {mpc.radial * 100:5.2f} cm, {math.degrees(mpc.heading):+5.2f} deg "
+              f"({'captured' if mpc.captured else 'missed'}); {len(times)} re-plans, {detail}, "
+              f"max {np.max(times) * 1e3:.0f} ms")
+
+
 def main(selected):
     for name, scenario in problems():
         if selected and not any(name.startswith(s) for s in selected):
             continue
         result = run(name, scenario)
         run(name, scenario, "fatrop")
-        if result and name.startswith("D2 (N = 50"):
-            problem, sol = result
-            for speed in (0.1, 0.2, 0.3):
-                for angle in (90, 45):
-                    c = speed * np.array([math.cos(math.radians(angle)), math.sin(math.radians(angle)), 0.0])
-                    plant = make_plant(problem, current=c)
-                    lqr = track_tvlqr(problem, sol, plant)
-                    print(f"D3 current {speed} m/s at {angle} deg: TVLQR without replanning "
-                          f"{lqr.radial * 100:6.1f} cm, {math.degrees(lqr.heading):+5.2f} deg")
-                    for label, real_time in (("MPC, IPOPT re-solve", False), ("MPC, real-time iteration", True)):
-                        mpc, times, its, resolved = run_mpc(problem, sol, plant, period=1.0, real_time=real_time)
-                        rti = [t for t, r in zip(times, resolved, strict=True) if not r]
-                        detail = (f"median {np.median(rti) * 1e3:.1f} ms / {np.median(its):.0f} QP it, "
-                                  f"{sum(resolved)} fallback re-solves" if real_time else
-                                  f"median {np.median(times) * 1e3:.0f} ms / {np.median(its):.0f} it "
-                                  f"({np.median(np.array(times) / np.maximum(its, 1)) * 1e3:.1f} ms per iteration)")
-                        print(f"{'':32s} {label}: {mpc.radial * 100:5.2f} cm, {math.degrees(mpc.heading):+5.2f} deg "
-                              f"({'captured' if mpc.captured else 'missed'}); {len(times)} re-plans, {detail}, "
-                              f"max {np.max(times) * 1e3:.0f} ms")
+        if result and name.startswith("D2"):
+            # D3 on the bundled N = 50 problem; on D2 (N = 100) the 0.2 m/s beam current only, for the
+            # real-time iteration's time per sample at the issue's horizon
+            currents = ([(s, a) for s in (0.1, 0.2, 0.3) for a in (90, 45)] if "N = 50" in name else [(0.2, 90)])
+            for speed, angle in currents:
+                cross_current(result, speed, angle)
     if not selected or "H" in selected:
         hessian_comparison()
     if not selected or "D5" in selected:
