@@ -32,9 +32,11 @@ Objective: ``w_time T + w_energy E + w_smooth S + w_centring C`` with ``E = int 
 smoothness term as regularisation (minimum-time problems have singular arcs otherwise); ``C`` is the
 sum of the squared terminal errors relative to their tolerances (keeps a margin inside them).
 Power: propeller ``|Q| omega = |Q_nn| n^2 (2 pi |n| / 60)``; CTT ideal (momentum-theory) power of a
-tunnel of diameter ``D``: ``|F|^1.5 / sqrt(2 rho pi D^2 / 4)`` with ``|F| = k n^2``. ``|n|^3`` is
-smoothed as ``(n^2 + eps^2)^1.5 - eps^3`` (eps = 10 RPM), the only smoothing added here: the model's
-``n|n|`` laws are already continuously differentiable.
+tunnel of diameter ``D``: ``|F|^1.5 / sqrt(2 rho pi D^2 / 4)`` with ``|F| = k n^2``, ``k = k_down``
+for ``n > 0`` and ``k_up`` for ``n < 0`` on the vertical tunnels, written without a branch as
+``(k_down^1.5 (|n|^3 + n^3) + k_up^1.5 (|n|^3 - n^3)) / 2``. ``|n|^3`` is smoothed as
+``(n^2 + eps^2)^1.5 - eps^3`` (eps = 10 RPM), the only smoothing added here: the model's ``n|n|`` laws
+are already continuously differentiable.
 """
 
 from __future__ import annotations
@@ -367,8 +369,8 @@ class DockingProblem:
         X : casadi.SX, casadi.MX or numpy.ndarray, shape (nX,)
             Extended state; only the scaled actuators ``X[nx:]`` enter.
         constants : dict, optional
-            ``prop_power`` [W/RPM^3], ``vctt_power``, ``hctt_power`` [W/RPM^3], numbers or SX (default
-            :attr:`constants`).
+            ``prop_power``, ``vctt_power_even``, ``vctt_power_odd``, ``hctt_power`` [W/RPM^3], numbers or
+            SX (default :attr:`constants`).
 
         Returns
         -------
@@ -388,7 +390,7 @@ class DockingProblem:
             if name == "n_prop":
                 prop = k["prop_power"] * cube(n)
             elif name.startswith("n_vctt"):
-                ctt = ctt + k["vctt_power"] * cube(n)
+                ctt = ctt + k["vctt_power_even"] * cube(n) + k["vctt_power_odd"] * n ** 3
             elif name.startswith("n_hctt"):
                 ctt = ctt + k["hctt_power"] * cube(n)
         return prop, ctt
@@ -412,7 +414,9 @@ class DockingProblem:
                 "w_centring": obj["centring"], "inv_lateral_tol": 1 / term["lateral_tol"],
                 "inv_vertical_tol": 1 / term["vertical_tol"], "inv_heading_tol": 1 / term["heading_tol"],
                 "inv_pitch_tol": 1 / term["pitch_tol"],
-                "prop_power": abs(veh["Qnn"]) * 2 * math.pi / 60, "vctt_power": veh["k_down"] ** 1.5 * momentum,
+                "prop_power": abs(veh["Qnn"]) * 2 * math.pi / 60,
+                "vctt_power_even": (veh["k_down"] ** 1.5 + veh["k_up"] ** 1.5) / 2 * momentum,
+                "vctt_power_odd": (veh["k_down"] ** 1.5 - veh["k_up"] ** 1.5) / 2 * momentum,
                 "hctt_power": veh["k_hctt"] ** 1.5 * momentum, "inv_rate": 1.0 / self.rate_limit}
 
     def constant_values(self) -> np.ndarray:

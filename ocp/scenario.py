@@ -61,7 +61,8 @@ _SPEC: dict[str, dict[str, tuple]] = {
              "max": (300.0, 0.1, 1e5, 1.0, "s")},
     "discretisation": {"intervals": (50, 2, 2000, None, ""), "transcription": ("shooting", None, None, None, ""),
                        "substeps": (2, 1, 50, None, ""), "degree": (3, 1, 9, None, "")},
-    "energy_model": {"ctt_tunnel_diameter": (0.0762, 0.005, 1.0, 1.0, "m")},
+    # the thruster diameter the bundled k_down placeholder assumes (its note: D_t = 0.05 m)
+    "energy_model": {"ctt_tunnel_diameter": (0.05, 0.005, 1.0, 1.0, "m")},
 }
 _CHOICES = {("objective", "kind"): ("time", "energy", "smoothness", "weighted"),
             ("discretisation", "transcription"): ("shooting", "collocation")}

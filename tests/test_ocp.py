@@ -214,3 +214,17 @@ def test_a_run_short_of_the_dock_reports_its_distance(small):
     assert not outcome.reached and not outcome.captured
     assert outcome.shortfall == pytest.approx(3.0)
     assert "3.00 m short" in outcome.summary()
+
+
+@pytest.mark.parametrize("rpm", [3000.0, -3000.0])
+def test_vctt_power_is_momentum_theory_with_the_thrust_law_of_its_direction(small, rpm):
+    problem = ocp.DockingProblem(small)
+    vehicle = problem.vehicle
+    j = problem.dyn.actuator_names.index("n_vctt_fwd")
+    X = np.zeros(problem.dyn.nX)
+    X[problem.dyn.nx + j] = rpm / problem.dyn.actuator_scale[j]
+    _, ctt = problem.power(ca.DM(X))
+    force = (vehicle["k_down"] if rpm > 0 else vehicle["k_up"]) * rpm ** 2
+    area = math.pi * small.energy_model["ctt_tunnel_diameter"] ** 2 / 4
+    ideal = force ** 1.5 / math.sqrt(2 * vehicle["rho"] * area)
+    assert float(ctt) == pytest.approx(ideal, rel=1e-3)  # |n|^3 smoothed at 10 RPM
