@@ -26,7 +26,7 @@ from auvsym.codegen.build import FAST_BUILD_FLAGS
 if TYPE_CHECKING:  # ocp.problem imports this module
     from .problem import DockingProblem
 
-__all__ = ["stage_derivatives", "compiled_stage_derivatives", "nlp_derivatives"]
+__all__ = ["stage_derivatives", "compiled_stage_derivatives", "nlp_derivatives", "solver_options"]
 
 
 def stage_derivatives(stage: ca.Function, final: ca.Function) -> dict[str, ca.Function]:
@@ -111,8 +111,11 @@ def nlp_derivatives(problem: DockingProblem, compiled: bool = True) -> dict[str,
     -------
     dict of casadi.Function
         ``{"grad_f": (x, p) -> (f, grad_f_x), "jac_g": (x, p) -> (g, jac_g_x),
-        "hess_lag": (x, p, lam_f, lam_g) -> triu_hess_gamma_x_x}`` (MX) with ``x`` the decision vector
-        (``layout.size``) and ``p = [x0; c]``: pass them as nlpsol options.
+        "hess_lag": (x, p, lam_f, lam_g) -> triu_hess_gamma_x_x}`` (MX, IPOPT's signatures) with ``x``
+        the decision vector (``layout.size``) and ``p = [x0; c]``; and FATROP's signatures
+        ``"fatrop_grad_f": (x, p) -> grad_f_x`` and ``"fatrop_hess_l": (x, p, lam_f, lam_g) ->
+        (grad_gamma_x, hess_gamma_x_x)`` (gradient of the Lagrangian, full Hessian). See
+        :func:`solver_options`.
     """
     return _assemble(problem, compiled_stage_derivatives(problem, compiled))
 
@@ -143,6 +146,40 @@ def _assemble(problem, d: dict[str, ca.Function]) -> dict[str, ca.Function]:
     lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", nx + m * N + gN.numel())
     H = d["stage_hess"].map(N)(Z, P, lam_f, ca.reshape(lam_g[nx:nx + m * N], m, N))
     HN = d["final_hess"](zN, P, lam_f, lam_g[nx + m * N:])
-    hess_lag = ca.Function("nlp_hess_l", [w, p, lam_f, lam_g], [ca.diagcat(*ca.horzsplit(H, S), HN)],
-                           ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
-    return {"grad_f": grad_f, "jac_g": jac_g, "hess_lag": hess_lag}
+    upper = ca.diagcat(*ca.horzsplit(H, S), HN)
+    hess_lag = ca.Function("nlp_hess_l", [w, p, lam_f, lam_g], [upper], ["x", "p", "lam_f", "lam_g"],
+                           ["triu_hess_gamma_x_x"])
+    gradient = grad_f(w, p)[1]
+    _, jacobian = jac_g(w, p)
+    fatrop_hess_l = ca.Function(
+        "nlp_hess_l", [w, p, lam_f, lam_g],
+        [lam_f * gradient + ca.mtimes(jacobian.T, lam_g), upper + upper.T - ca.diag(ca.diag(upper))],
+        ["x", "p", "lam_f", "lam_g"], ["grad_gamma_x", "hess_gamma_x_x"])
+    fatrop_grad_f = ca.Function("nlp_grad_f", [w, p], [gradient], ["x", "p"], ["grad_f_x"])
+    return {"grad_f": grad_f, "jac_g": jac_g, "hess_lag": hess_lag, "fatrop_grad_f": fatrop_grad_f,
+            "fatrop_hess_l": fatrop_hess_l}
+
+
+def solver_options(derivatives: dict[str, ca.Function], solver: str) -> dict:
+    """The nlpsol options that hand :func:`nlp_derivatives` to ``solver``.
+
+    IPOPT takes them as the ``grad_f``, ``jac_g`` and ``hess_lag`` options. FATROP has no such options;
+    it finds them in the function cache it would otherwise fill by differentiating the NLP.
+
+    Parameters
+    ----------
+    derivatives : dict of casadi.Function
+        From :func:`nlp_derivatives`.
+    solver : {"ipopt", "fatrop"}
+
+    Returns
+    -------
+    dict
+        Options to merge into the solver's.
+    """
+    if solver == "ipopt":
+        return {name: derivatives[name] for name in ("grad_f", "jac_g", "hess_lag")}
+    if solver == "fatrop":
+        return {"cache": {"nlp_grad_f": derivatives["fatrop_grad_f"], "nlp_jac_g": derivatives["jac_g"],
+                          "nlp_hess_l": derivatives["fatrop_hess_l"]}}
+    raise ValueError(f"solver must be 'ipopt' or 'fatrop', not {solver!r}")

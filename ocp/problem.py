@@ -515,13 +515,14 @@ class DockingProblem:
         return Z, ca.horzcat(Z[:lay.nX + 1, 1:], zN), zN
 
     def derivatives(self) -> dict[str, ca.Function]:
-        """IPOPT's derivative functions from compiled stage derivatives, built on first use and kept.
+        """The NLP's derivative functions from compiled stage derivatives, built on first use and kept.
 
         Returns
         -------
         dict of casadi.Function
-            ``grad_f``, ``jac_g`` and ``hess_lag`` of :func:`ocp.derivatives.nlp_derivatives`, to pass as
-            nlpsol options. The first call compiles (or loads from the cache) the stage derivatives.
+            :func:`ocp.derivatives.nlp_derivatives` (pass them to a solver with
+            :func:`ocp.derivatives.solver_options`). The first call compiles (or loads from the cache) the
+            stage derivatives.
         """
         if self._derivatives is None:
             self._derivatives = nlp_derivatives(self)

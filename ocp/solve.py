@@ -12,6 +12,7 @@ import numpy as np
 
 from auvsym.errors import AuvsymError
 
+from .derivatives import solver_options
 from .guess import autopilot_guess
 from .problem import DockingProblem
 from .scenario import Scenario
@@ -120,10 +121,9 @@ class Solver:
     options : dict, optional
         Extra CasADi/solver options.
     derivatives : {"compiled", "casadi"}
-        IPOPT only. "compiled" (default): the stage derivatives of :mod:`ocp.derivatives`, compiled to C
-        once per model structure and mapped over the horizon; "casadi": CasADi differentiates the NLP
-        and evaluates it in its virtual machine (no compiler needed, ~5x slower per iteration).
-        FATROP always differentiates the NLP itself.
+        "compiled" (default): the stage derivatives of :mod:`ocp.derivatives`, compiled to C once per
+        vehicle and model structure and mapped over the horizon; "casadi": CasADi differentiates the
+        whole NLP and evaluates it in its virtual machine (~9x slower per iteration).
 
     Attributes
     ----------
@@ -149,10 +149,10 @@ class Solver:
         self.name = solver
         if solver == "ipopt":
             opts = {**_IPOPT_OPTIONS, **(_WARM if warm else {})}
-            if derivatives == "compiled":
-                opts.update(problem.derivatives())
         else:
             opts = {**_FATROP_OPTIONS, "equality": problem.equality, **({"fatrop.mu_init": 1e-5} if warm else {})}
+        if derivatives == "compiled":
+            opts.update(solver_options(problem.derivatives(), solver))
         opts.update(options or {})
         self.solver = ca.nlpsol(f"dock_{solver}", solver, problem.nlp, opts)
 

@@ -51,10 +51,11 @@ def test_assembled_derivatives_equal_casadi_differentiation_of_the_whole_nlp(pro
     assert hess.sparsity() == ca.DM(hess0).sparsity()
 
 
-def test_compiled_and_casadi_derivatives_give_the_same_solve(problem):
+@pytest.mark.parametrize("solver", ["ipopt", "fatrop"])
+def test_compiled_and_casadi_derivatives_give_the_same_solve(problem, solver):
     guess = autopilot_guess(problem)
-    fast = ocp.Solver(problem).solve(guess)
-    slow = ocp.Solver(problem, derivatives="casadi").solve(guess)
+    fast = ocp.Solver(problem, solver).solve(guess)
+    slow = ocp.Solver(problem, solver, derivatives="casadi").solve(guess)
     assert fast.success and slow.success
     assert fast.iterations == slow.iterations
     assert fast.cost == pytest.approx(slow.cost, rel=1e-9)
