@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import io
 import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["atomic_write_text", "atomic_write_bytes"]
+import numpy as np
+
+__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_write_netcdf"]
 
 
 def _default_mode() -> int:
@@ -42,3 +45,44 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> Path:
 def atomic_write_text(path: str | Path, text: str) -> Path:
     """Write ``text`` (UTF-8) to ``path`` atomically, like :func:`atomic_write_bytes`."""
     return atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def atomic_write_netcdf(path: str | Path, dimension: str, variables: dict[str, tuple[np.ndarray, str | None]],
+                        attributes: dict[str, str] | None = None) -> Path:
+    """Write one-dimensional variables as NetCDF-3 (``scipy.io.netcdf_file``, no extra dependency), atomically.
+
+    Parameters
+    ----------
+    path : str or Path
+        File to write.
+    dimension : str
+        Name of the one dimension (e.g. "time"); every variable has its length.
+    variables : dict
+        Variable name -> (values, units or None); the names must be NetCDF names (letters, digits, ``_``).
+    attributes : dict, optional
+        Global text attributes (e.g. title, status).
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    from scipy.io import netcdf_file
+
+    lengths = {np.size(values) for values, _ in variables.values()}
+    if len(lengths) != 1:
+        raise ValueError(f"NetCDF variables along {dimension!r} need one length, got {sorted(lengths)}")
+    buffer = io.BytesIO()
+    nc = netcdf_file(buffer, "w")
+    for key, value in (attributes or {}).items():
+        setattr(nc, key, value)
+    nc.createDimension(dimension, lengths.pop())
+    for name, (values, units) in variables.items():
+        var = nc.createVariable(name, "d", (dimension,))
+        var[:] = np.asarray(values, float)
+        if units:
+            var.units = units
+    nc.flush()
+    data = buffer.getvalue()
+    nc.close()
+    return atomic_write_bytes(path, data)

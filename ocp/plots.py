@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from auvsym.io import atomic_write_bytes, atomic_write_text
+from auvsym.io import atomic_write_bytes, atomic_write_netcdf, atomic_write_text
 
 if TYPE_CHECKING:  # type hints only: plotting needs no solver
     from .problem import DockingProblem
@@ -17,7 +17,7 @@ if TYPE_CHECKING:  # type hints only: plotting needs no solver
     from .study import StudyResult
     from .verify import DockingOutcome
 
-__all__ = ["trajectory_table", "write_csv", "write_plots", "write_capture_map"]
+__all__ = ["trajectory_table", "write_trajectory", "write_plots", "write_capture_map"]
 
 
 def trajectory_table(problem: DockingProblem, solution: Solution) -> tuple[list[str], np.ndarray]:
@@ -59,13 +59,15 @@ def trajectory_table(problem: DockingProblem, solution: Solution) -> tuple[list[
     return names, np.column_stack(cols)
 
 
-def write_csv(path: str | Path, problem: DockingProblem, solution: Solution) -> Path:
-    """Write the trajectory table as CSV (atomically).
+def write_trajectory(path: str | Path, problem: DockingProblem, solution: Solution) -> Path:
+    """Write the trajectory table (atomically) as CSV, or as NetCDF-3 for a ``.nc`` path.
 
     Parameters
     ----------
     path : str or Path
-        CSV file to write; the header row is the column names of :func:`trajectory_table`.
+        File to write. CSV: a header row of the column names of :func:`trajectory_table` ("u [m/s]").
+        NetCDF: one variable per column along the dimension ``node``, its unit as the ``units``
+        attribute, and the solver status, iterations and final time as global attributes.
     problem : DockingProblem
         The problem ``solution`` solves.
     solution : Solution
@@ -77,6 +79,15 @@ def write_csv(path: str | Path, problem: DockingProblem, solution: Solution) -> 
         The file written.
     """
     names, rows = trajectory_table(problem, solution)
+    if Path(path).suffix.lower() == ".nc":
+        variables = {}
+        for name, column in zip(names, rows.T, strict=True):
+            base, unit = name.split(" [")
+            variables[base] = (column, unit.rstrip("]"))
+        attributes = {"title": f"auvsym docking trajectory, scenario {problem.scenario.name}",
+                      "status": solution.status, "iterations": str(solution.iterations),
+                      "final_time_s": f"{solution.T:.9g}"}
+        return atomic_write_netcdf(path, "node", variables, attributes)
     buffer = io.StringIO()
     buffer.write(",".join(names) + "\n")
     np.savetxt(buffer, rows, delimiter=",", fmt="%.9g")

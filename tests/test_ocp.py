@@ -146,6 +146,22 @@ def test_cli_dock_default_writes_trajectory_and_plots(tmp_path, capsys):
     assert header.startswith("t [s],u [m/s]") and "n_hctt_fwd [RPM]" in header
 
 
+def test_cli_dock_writes_netcdf_with_the_same_numbers_as_csv(tmp_path, capsys):
+    from scipy.io import netcdf_file
+
+    csv, nc = tmp_path / "plan.csv", tmp_path / "plan.nc"
+    for out in (csv, nc):
+        assert auvsym.cli.main(["dock", "vertical_plane", "--plot", str(tmp_path / "plots"), "--out", str(out)]) == 0
+    header = csv.read_text().splitlines()[0].split(",")
+    table = np.loadtxt(csv, delimiter=",", skiprows=1)
+    with netcdf_file(nc, "r", mmap=False) as data:
+        assert data.status.decode() == "Solve_Succeeded"
+        for j, name in enumerate(header):
+            base, unit = name.split(" [")
+            assert data.variables[base].units.decode() == unit.rstrip("]")
+            assert np.allclose(data.variables[base][:], table[:, j], rtol=1e-8, atol=1e-12)
+
+
 def test_cli_reports_bad_scenario(tmp_path, capsys):
     bad = tmp_path / "bad.toml"
     bad.write_text("[funnel]\nhalf_angle_deg = 120\n")

@@ -15,7 +15,7 @@ def register(sub) -> None:
                       help="override the scenario's transcription")
     dock.add_argument("--plot", metavar="DIR", default="docking_plots", help="folder for the figures")
     dock.add_argument("--out", metavar="FILE", default=None,
-                      help="trajectory CSV (default: DIR/trajectory.csv)")
+                      help="trajectory file, CSV or NetCDF by its suffix (.csv, .nc; default: DIR/trajectory.csv)")
     dock.set_defaults(run=_dock)
     study = sub.add_parser("dock-study", help="Monte-Carlo capture probability of a docking scenario")
     study.add_argument("scenario", help="scenario TOML file or bundled scenario name")
@@ -35,7 +35,7 @@ def _dock(args) -> int:
     from pathlib import Path
 
     from ocp import DockingProblem, Solver, load_scenario
-    from ocp.plots import write_csv, write_plots
+    from ocp.plots import write_plots, write_trajectory
     from ocp.verify import defects, track_tvlqr
 
     scenario = load_scenario(args.scenario)
@@ -53,7 +53,7 @@ def _dock(args) -> int:
     outcome = track_tvlqr(problem, solution)
     print(f"closed loop (TVLQR) at the dock plane: {outcome.summary()}")
     folder = Path(args.plot)
-    csv = write_csv(Path(args.out) if args.out else folder / "trajectory.csv", problem, solution)
+    csv = write_trajectory(Path(args.out) if args.out else folder / "trajectory.csv", problem, solution)
     figures = write_plots(folder, problem, solution, outcome)
     print(f"wrote {csv} and {len(figures)} figures in {folder}/")
     return 0

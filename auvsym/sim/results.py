@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io import atomic_write_bytes, atomic_write_text
+from ..io import atomic_write_netcdf, atomic_write_text
 from .commands import TRACK_COLUMNS, Log, channel_user, write_log
 
 __all__ = ["SimResult", "compare_track"]
@@ -186,25 +186,9 @@ class SimResult:
             File to write, atomically: time, states, inputs and ``cmd_<command>`` columns (SI), with the
             run's ``status`` and ``message`` as global attributes.
         """
-        from scipy.io import netcdf_file
-
-        buffer = io.BytesIO()
-        nc = netcdf_file(buffer, "w")
-        nc.title = "auvsym simulation"
-        nc.status = self.status
-        nc.message = self.message or ""
-        nc.createDimension("time", self.time.size)
         names = ["time", *self.state_names, *self.input_names, *(f"cmd_{n}" for n in self.command_names)]
-        units = {"time": "s"}
-        for name in names:
-            var = nc.createVariable(name, "d", ("time",))
-            var[:] = self[name]
-            if name in units:
-                var.units = units[name]
-        nc.flush()
-        data = buffer.getvalue()
-        nc.close()
-        atomic_write_bytes(path, data)
+        atomic_write_netcdf(path, "time", {name: (self[name], "s" if name == "time" else None) for name in names},
+                            {"title": "auvsym simulation", "status": self.status, "message": self.message or ""})
 
 
 def compare_track(result: SimResult, log: Log) -> dict[str, dict[str, float]]:
