@@ -37,7 +37,7 @@ import numpy as np
 
 from ocp import DockingProblem, Solver, load_scenario
 from ocp.study import StudyOptions, run_study
-from ocp.verify import defects, track_tvlqr
+from ocp.verify import defects, make_plant, run_mpc, track_tvlqr
 
 # CI sets AUVSYM_NOTEBOOK_HORIZON to shorten the notebooks; here it means one run from a smaller start box.
 SHORT = "AUVSYM_NOTEBOOK_HORIZON" in os.environ
@@ -143,6 +143,31 @@ for j, name in enumerate(dyn.actuator_names):
     at_limit = np.mean(np.abs(scaled) > 0.999)
     print(f"{name:11s} {value[~slow].mean():14.1f} {unit:3s} {value[slow].mean():7.1f} {unit:3s} {at_limit:10.0%}")
 print(f"entry speed planned {u_speed[-1]:.3f} m/s")
+
+# %% [markdown]
+# ## Real-time MPC through a current the plan did not know
+# A 0.2 m/s beam current (east, across the dock axis) that the plan did not include. The TVLQR alone
+# tracks the plan's states but cannot undo the drift; the real-time MPC (`ocp/realtime.py`) re-plans
+# once a second with one QP (HPIPM) on the compiled stage Jacobians, in the measured current, and falls
+# back to a full IPOPT re-solve when the QP fails.
+
+# %%
+plant = make_plant(problem, current=[0.0, 0.2, 0.0])
+drifting = track_tvlqr(problem, solution, plant)
+mpc, replan_times, _, resolved = run_mpc(problem, solution, plant, period=1.0, real_time=True)
+print(f"TVLQR only:       {drifting.summary()}")
+print(f"real-time MPC:    {mpc.summary()}")
+print(f"{len(replan_times)} re-plans, median {np.median(replan_times) * 1e3:.1f} ms, "
+      f"{sum(resolved)} fell back to an IPOPT re-solve")
+fig, ax = plt.subplots(figsize=(8, 3.5), layout="constrained")
+for run, label in ((drifting, "TVLQR only"), (mpc, "real-time MPC")):
+    frame = problem.dock_frame(run.X)
+    ax.plot(-frame[0], frame[1], label=label)
+ax.plot(distance[inside], cone, "k:", distance[inside], -cone, "k:", lw=0.8)
+ax.set(xlabel="distance to the dock plane [m]", ylabel="lateral offset [m]")
+ax.invert_xaxis()
+ax.grid(alpha=0.3)
+ax.legend()
 
 # %% [markdown]
 # ## Monte-Carlo capture study
