@@ -1,27 +1,65 @@
-"""Initial guesses: a dynamically consistent one from a simulated line-of-sight autopilot, and the
+"""Initial guesses: a dynamically consistent one from a simulated path-following autopilot, and the
 straight line (the baseline the benchmarks compare against).
 
-The autopilot (a guess generator, not a controller to fly): speed scheduled down from the initial
-speed to the entry speed over the last ``SLOW_DOWN`` metres; heading along a line of sight to the
-dock axis; pitch along a line of sight to the dock depth; fins and cross-tunnel thrusters both
-steer (PD laws, forces mapped to RPM through ``F = k n|n|``); actuators follow their commands with a
-first-order lag within their rate limits. It is one CasADi ``mapaccum`` call over the whole run.
+The autopilot guess (a guess generator, not a controller to fly) has two parts:
+
+1. A planar path in the dock frame (:mod:`ocp.dubins`): the shortest turn-straight-turn path from the
+   start pose to an *entry point* on the dock axis, then the axis itself into the dock. The entry
+   point lies at least a funnel length plus one turn radius behind the dock, so the last part of
+   the approach is straight (the funnel binds only over its length) and the autopilot has settled on
+   the axis before it enters the funnel. The turn radius is :data:`TURN_MARGIN` times the vehicle's
+   tightest steady turn at the start speed, simulated on the model (full rudder and, with CTTs,
+   full opposing horizontal thrusters): the path is flyable whatever the vehicle.
+   Entry points further back are tried too, and a path that runs ahead of its entry point (towards
+   or past the dock plane, where the funnel and the "dock plane not passed" constraints bind) is
+   penalised; the shortest remaining path wins. Without that, a close start at a steep bearing
+   makes a line-of-sight autopilot circle the dock (measured: 144 s of guess against a 47 s optimum,
+   and IPOPT failed from it).
+2. A simulation of the model following that path (one CasADi ``mapaccum``): a progress variable
+   ``s`` tracks the vehicle's projection on the path; heading along a line of sight to the path
+   (course of the path at ``s`` plus the cross-track correction); pitch along a line of sight to the
+   dock depth; speed scheduled down to the entry speed over the last :data:`SLOW_DOWN` metres of path;
+   fins and cross-tunnel thrusters both steer (PD laws, forces mapped to RPM through ``F = k n|n|``);
+   actuators follow their commands with a first-order lag within their rate limits.
+
+The guess is the simulated run cut where it crosses the dock plane (or comes closest): its duration
+is the initial final time.
 """
 
 from __future__ import annotations
 
 import math
+import weakref
 
 import casadi as ca
 import numpy as np
 
+from .dubins import csc_paths
 from .transcription import collocation_times
 
-__all__ = ["autopilot_guess", "straight_line_guess", "SLOW_DOWN"]
+__all__ = ["autopilot_guess", "straight_line_guess", "simulate_autopilot", "docking_path", "steady_turn_radius",
+           "SLOW_DOWN", "TURN_MARGIN"]
 
-SLOW_DOWN = 15.0  # m: distance over which the scheduled speed falls to the entry speed
+SLOW_DOWN = 15.0  # m: path length over which the scheduled speed falls to the entry speed
+#: path radius over the tightest steady turn: the autopilot then turns at about two thirds of its yaw
+#: authority and keeps the rest for cross-track corrections and the current
+TURN_MARGIN = 1.5
 _DT = 0.1  # s: simulation step
 _TAU = 0.5  # s: actuator lag
+_MAX_STEPS = 4000  # simulation steps at most (400 s: above the default time.max of 300 s)
+_TURN_SETTLE = 20.0  # s: the steady-turn simulation; the yaw rate settles within ~5 s at 0.5-2 m/s
+_TABLE = 200  # points of the path table (fixed, so the rollout function is built once per problem)
+#: time constant [s] pulling the path progress onto the vehicle's projection: faster than the vehicle
+#: turns (several seconds), slow enough for the explicit update at _DT
+_PROGRESS_TAU = 1.0
+#: a second of path outside the funnel region (past the dock plane, or off the cone within the funnel
+#: length) counts as this many seconds: both are constraints of the problem the guess should not break
+_OUTSIDE_PENALTY = 10.0
+_TURN_SPEEDS = 5  # turn speeds tried for the last turn, from the entry speed (excluded) to the cruise speed
+_ENTRY_FRACTIONS = (0.0, 0.25, 0.5, 0.75, 1.0)  # entry points tried, as fractions of the funnel length
+_LOOKAHEAD = (4.0, 20.0)  # m: line-of-sight lookahead half the remaining path, within these bounds
+
+_ROLLOUTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def _rpm(force, k):
@@ -29,17 +67,156 @@ def _rpm(force, k):
     return ca.sign(force) * ca.sqrt(ca.fabs(force) / k)
 
 
-def _autopilot(problem, X, c):
-    """Actuator commands (scaled) of the autopilot at extended state ``X`` (SX)."""
+def _entry_speed(problem) -> float:
+    terminal = problem.scenario.terminal
+    return 0.5 * (terminal["speed_min"] + terminal["speed_max"])
+
+
+def _trim_rpm(vehicle, speed):
+    """Propeller RPM of steady straight running at ``speed`` [m/s]: thrust ``c_prop n^2`` = drag ``-Xuu u^2``."""
+    return speed * math.sqrt(-vehicle["Xuu"] / vehicle["c_prop"])
+
+
+def steady_turn_radius(problem, speed: float) -> float:
+    """Radius [m] of the vehicle's tightest steady turn at ``speed`` [m/s] (no current).
+
+    Simulated on the problem's model for :data:`_TURN_SETTLE` s from straight running at ``speed``,
+    propeller at the straight-running RPM, full rudder and (if the vehicle has them) both horizontal
+    CTTs at full thrust making a yaw moment in the same sense; radius = horizontal speed / yaw rate.
+    """
+    dyn = problem.dyn
+    if problem.scenario.dof != 6:
+        raise ValueError("a turn radius needs the 6DOF model (the 3DOF model has no yaw)")
+    if problem not in _ROLLOUTS:
+        _ROLLOUTS[problem] = {}
+    cache = _ROLLOUTS[problem]
+    if "turn" not in cache:
+        X = ca.SX.sym("X", dyn.nX)
+        c = ca.SX.sym("c", dyn.nc)
+        step = ca.Function("turn_step", [X, c], [problem.interval(X, ca.DM.zeros(dyn.na), _DT, c)])
+        cache["turn"] = step.mapaccum("turn_rollout", int(round(_TURN_SETTLE / _DT)))
+    x0 = problem.initial_state()
+    x0[:] = 0.0
+    x0[problem.index("u")] = speed
+    x0[problem.index("z")] = problem.scenario.dock["depth"]
+    # starboard turn: negative rudder gives N > 0; the forward HCTT pushes to starboard, the aft to port
+    a = np.zeros(dyn.na)
+    j = dyn.actuator_names.index("n_prop")
+    a[j] = np.clip(_trim_rpm(problem.vehicle, speed) / dyn.actuator_scale[j], problem.a_low[j], problem.a_high[j])
+    for name, bound in (("delta_r", problem.a_low), ("n_hctt_fwd", problem.a_high), ("n_hctt_aft", problem.a_low)):
+        j = dyn.actuator_names.index(name)
+        a[j] = bound[j]
+    end = np.array(cache["turn"](np.r_[x0, a], np.zeros(dyn.nc)))[:, -1]
+    r = abs(end[problem.index("r")])
+    ground = math.hypot(end[problem.index("u")], end[problem.index("v")])
+    return ground / r if r > 0 else math.inf
+
+
+def _in_funnel(problem, along, lateral):
+    """True where a dock-frame point keeps the funnel constraint (inside the cone within the funnel length
+    and never past the dock plane): the region the path should stay in."""
+    fun = problem.scenario.funnel
+    d = -along
+    cone = fun["mouth_radius"] + d * math.tan(fun["half_angle"])
+    return (d >= 0) & ((d > fun["length"]) | (np.abs(lateral) <= cone))
+
+
+def _speed_profile(s, limit, start_speed, decay):
+    """Speeds along a path: at most ``limit`` (M,), starting at ``start_speed`` and slowing down in time for
+    every lower limit ahead by drag alone (``du/ds = -decay u``, the propeller stopped), i.e.
+    ``speed_i = min_{j >= i} limit_j exp(decay (s_j - s_i))``."""
+    weighted = limit * np.exp(decay * (s - s[-1]))  # scaled by exp(-decay s_end) against overflow
+    speed = np.minimum.accumulate(weighted[::-1])[::-1] * np.exp(-decay * (s - s[-1]))
+    speed[0] = start_speed
+    return speed
+
+
+def docking_path(problem, x0=None) -> dict:
+    """The planar path the autopilot follows, in the dock frame, with its speed schedule.
+
+    Candidates: for each turn speed (:data:`_TURN_SPEEDS` from the entry speed to the cruise speed) and
+    each entry point on the axis (:data:`_ENTRY_FRACTIONS` of the funnel length, plus one turn radius
+    beyond it), the CSC paths from the start pose (first turn at the start speed) to the entry point
+    (last turn at the turn speed) and on along the axis. Each is scored by its estimated duration (the
+    speed schedule of :func:`_speed_profile`) plus :data:`_OUTSIDE_PENALTY` for every second spent
+    outside the funnel region; the best one is returned.
+
+    Returns
+    -------
+    dict
+        ``s`` (M,) arc length [m]; ``along``, ``lateral`` (M,) [m]; ``course`` (M,) [rad] relative to the
+        dock heading (continuous); ``speed`` (M,) scheduled speed [m/s]; ``dock`` the arc length at the dock
+        plane [m]; ``duration`` the estimated time to the dock plane [s]; ``radii`` the two turn radii [m]
+        (NaN for 3DOF); ``entry`` the along-axis position of the entry point [m]. The path runs past the
+        dock plane by the longest lookahead so the line of sight has a target there.
+    """
+    sc, veh = problem.scenario, problem.vehicle
+    x0 = problem.initial_state() if x0 is None else np.asarray(x0, float)
+    along0, lateral0, _, heading0, _ = problem.dock_frame(np.r_[x0, np.zeros(problem.dyn.na)])
+    along0, lateral0, heading0 = float(along0), float(lateral0), float(heading0)
+    entry_speed = _entry_speed(problem)
+    cruise = max(sc.initial["speed"], entry_speed)
+    start_speed = max(float(x0[problem.index("u")]), entry_speed)
+    decay = -veh["Xuu"] / (veh["m"] - veh["Xudot"])  # drag deceleration per speed [1/m]
+    overrun = _LOOKAHEAD[1]
+
+    def schedule(s, dock):
+        """The approach schedule: cruise, down to the entry speed over the last SLOW_DOWN m."""
+        return entry_speed + (cruise - entry_speed) * np.clip((dock - s) / SLOW_DOWN, 0.0, 1.0)
+
+    def finish(s, along, lateral, course, limit, dock, extra):
+        speed = _speed_profile(s, np.minimum(limit, schedule(s, dock)), start_speed, decay)
+        before = s <= dock
+        pieces = np.diff(s[before]) / (0.5 * (speed[before][1:] + speed[before][:-1]))
+        outside = ~_in_funnel(problem, along, lateral)[before][1:]
+        duration = float(np.sum(pieces))
+        score = duration + _OUTSIDE_PENALTY * float(np.sum(pieces[outside]))
+        return score, {"s": s, "along": along, "lateral": lateral, "course": course, "speed": speed, "dock": dock,
+                       "duration": duration, **extra}
+
+    if sc.dof != 6:
+        s = np.linspace(0.0, overrun - along0, 50)
+        return finish(s, along0 + s, np.zeros_like(s), np.zeros_like(s), np.full_like(s, cruise), -along0,
+                      {"radii": (math.nan, math.nan), "entry": along0})[1]
+    speeds = np.linspace(entry_speed, cruise, _TURN_SPEEDS)[1:]
+    radius = {float(v): TURN_MARGIN * steady_turn_radius(problem, float(v)) for v in np.r_[speeds, start_speed]}
+    best = None
+    # the first turn is flown at the start speed or slower (drag slows the vehicle on the way in), the last
+    # at any turn speed
+    for first_speed in [v for v in radius if v <= start_speed]:
+        for turn_speed in speeds:
+            r1, r2 = radius[first_speed], radius[float(turn_speed)]
+            spacing = min(r1, r2) / 8  # chord error of the sampled arcs under 0.2 % of the radius
+            for entry in -np.r_[np.asarray(_ENTRY_FRACTIONS) * sc.funnel["length"], sc.funnel["length"] + r2]:
+                for path in csc_paths((along0, lateral0, heading0), (entry, 0.0, 0.0), r1, r2):
+                    s, along, lateral, course = path.sample(spacing)
+                    tail = np.linspace(0.0, overrun - entry, max(2, math.ceil((overrun - entry) / spacing) + 1))[1:]
+                    first_arc = path.radii[0] * path.arcs[0]
+                    last_arc = path.length - path.radii[1] * path.arcs[1]
+                    limit = np.where(s <= first_arc, first_speed, np.where(s >= last_arc, turn_speed, cruise))
+                    candidate = finish(np.r_[s, path.length + tail], np.r_[along, entry + tail],
+                                       np.r_[lateral, np.zeros_like(tail)],
+                                       np.r_[course, np.full_like(tail, course[-1])],
+                                       np.r_[limit, np.full_like(tail, cruise)], path.length - entry,
+                                       {"radii": (r1, r2), "entry": float(entry)})
+                    if best is None or candidate[0] < best[0]:
+                        best = candidate
+    return best[1]
+
+
+def _autopilot(problem, X, progress, path, c):
+    """Actuator commands (scaled) and the rate of the path progress at extended state ``X`` (SX).
+
+    ``path`` = (s, along, lateral, course, speed) tables (SX, ``_TABLE`` each, see :func:`docking_path`)
+    and the arc length at the dock plane."""
     sc, dyn, veh = problem.scenario, problem.dyn, problem.vehicle
+    table_s, table_along, table_lateral, table_course, table_speed, s_dock, radius = path
     get = {n: X[problem.index(n)] for n in dyn.state_names}
     along, lateral, vertical, heading, pitch = problem.dock_frame(X)
-    d = -along
-    entry = 0.5 * (sc.terminal["speed_min"] + sc.terminal["speed_max"])
-    speed = entry + (max(sc.initial["speed"], entry) - entry) * ca.fmin(ca.fmax(d / SLOW_DOWN, 0), 1)
-    n_trim = speed * math.sqrt(-veh["Xuu"] / veh["c_prop"])
-    commands = {"n_prop": n_trim + 1500.0 * (speed - get["u"])}
-    lookahead = ca.fmin(ca.fmax(0.5 * d, 4.0), 20.0)
+    d = s_dock - progress  # path length left to the dock plane
+    speed = ca.pw_lin(progress, table_s, table_speed)
+    commands = {"n_prop": _trim_rpm(veh, 1.0) * speed + 1500.0 * (speed - get["u"])}
+    lookahead = ca.fmin(ca.fmax(0.5 * d, _LOOKAHEAD[0]), _LOOKAHEAD[1])
     theta_des = ca.fmin(ca.fmax(ca.atan2(vertical, lookahead), -0.35), 0.35)
     e_theta = theta_des - pitch
     commands["delta_s"] = -2.0 * e_theta + 1.0 * get["q"]
@@ -48,20 +225,52 @@ def _autopilot(problem, X, c):
     moment = 40.0 * e_theta - 40.0 * get["q"]
     commands["n_vctt_fwd"] = _rpm(heave / 2 - moment / arm, veh["k_down"])
     commands["n_vctt_aft"] = _rpm(heave / 2 + moment / arm, veh["k_down"])
+    progress_rate = get["u"]
     if sc.dof == 6:
-        psi_des = sc.dock["heading"] + ca.atan2(-lateral, lookahead)
-        e_psi = psi_des - get["psi"]
+        course = ca.pw_lin(progress, table_s, table_course)
+        gap_along = along - ca.pw_lin(progress, table_s, table_along)
+        gap_lateral = lateral - ca.pw_lin(progress, table_s, table_lateral)
+        along_track = ca.cos(course) * gap_along + ca.sin(course) * gap_lateral
+        cross_track = -ca.sin(course) * gap_along + ca.cos(course) * gap_lateral
+        progress_rate = get["u"] * ca.cos(heading - course) + along_track / _PROGRESS_TAU
+        e_psi = course + ca.atan2(-cross_track, ca.fmin(lookahead, radius)) - heading
         commands["delta_r"] = -2.0 * e_psi + 1.0 * get["r"]
         yaw = 40.0 * e_psi - 40.0 * get["r"]
-        sway = -10.0 * lateral - 20.0 * get["v"]
+        sway = -10.0 * cross_track - 20.0 * get["v"]
         commands["n_hctt_fwd"] = _rpm(sway / 2 + yaw / arm, veh["k_hctt"])
         commands["n_hctt_aft"] = _rpm(sway / 2 - yaw / arm, veh["k_hctt"])
     scale = dyn.actuator_scale
-    return ca.vertcat(*[commands[n] / scale[j] for j, n in enumerate(dyn.actuator_names)])
+    command = ca.vertcat(*[commands[n] / scale[j] for j, n in enumerate(dyn.actuator_names)])
+    return command, ca.fmax(progress_rate, 0)
+
+
+def _rollout_functions(problem, steps: int):
+    """(first command, rollout) CasADi functions of ``problem``, built once per problem and length."""
+    if problem not in _ROLLOUTS:
+        _ROLLOUTS[problem] = {}
+    cache = _ROLLOUTS[problem]
+    if steps not in cache:
+        dyn = problem.dyn
+        X = ca.SX.sym("X", dyn.nX)
+        progress = ca.SX.sym("s")
+        c = ca.SX.sym("c", dyn.nc)
+        tables = [ca.SX.sym(name, _TABLE) for name in ("table_s", "table_along", "table_lateral", "table_course",
+                                                               "table_speed")]
+        s_dock, radius = ca.SX.sym("s_dock"), ca.SX.sym("radius")
+        command, rate = _autopilot(problem, X, progress, (*tables, s_dock, radius), c)
+        command = ca.fmin(ca.fmax(command, problem.a_low), problem.a_high)
+        adot = ca.fmin(ca.fmax((command - X[dyn.nx:]) / _TAU, -problem.rate_limit), problem.rate_limit)
+        step = ca.vertcat(problem.interval(X, adot, _DT, c),
+                          ca.fmin(ca.fmax(progress + _DT * rate, tables[0][0]), tables[0][-1]))
+        inputs = [ca.vertcat(X, progress), c, ca.vertcat(*tables, s_dock, radius)]
+        step_fn = ca.Function("autopilot_step", inputs, [step])
+        first = ca.Function("autopilot_command", inputs, [command])
+        cache[steps] = (first, step_fn.mapaccum("autopilot_rollout", steps))
+    return cache[steps]
 
 
 def simulate_autopilot(problem, x0=None, current=None, duration=None):
-    """Simulate the autopilot from ``x0`` (reduced state) in ``current``.
+    """Simulate the path-following autopilot from ``x0`` (reduced state) in ``current``.
 
     Returns
     -------
@@ -73,21 +282,21 @@ def simulate_autopilot(problem, x0=None, current=None, duration=None):
     x0 = problem.initial_state() if x0 is None else np.asarray(x0, float)
     current = problem.current() if current is None else np.asarray(current, float)
     duration = problem.scenario.time["max"] if duration is None else duration
-    steps = int(min(math.ceil(duration / _DT), 4000))
-    X = ca.SX.sym("X", dyn.nX)
-    c = ca.SX.sym("c", dyn.nc)
-    a = X[dyn.nx:]
-    command = ca.fmin(ca.fmax(_autopilot(problem, X, c), problem.a_low), problem.a_high)
-    adot = ca.fmin(ca.fmax((command - a) / _TAU, -problem.rate_limit), problem.rate_limit)
-    step = problem.interval(X, adot, _DT, c)
-    step_fn = ca.Function("autopilot_step", [X, c], [step])
-    rollout = step_fn.mapaccum("autopilot_rollout", steps)
+    steps = int(min(math.ceil(duration / _DT), _MAX_STEPS))
+    path = docking_path(problem, x0)
+    grid = np.linspace(path["s"][0], path["s"][-1], _TABLE)
+    # the cross-track line of sight looks no further ahead than the larger turn radius: a longer lookahead
+    # would cut the path's turns
+    lookahead = _LOOKAHEAD[1] if problem.scenario.dof != 6 else max(path["radii"])
+    tables = np.concatenate([grid] + [np.interp(grid, path["s"], path[k]) for k in ("along", "lateral", "course", "speed")]
+                            + [[path["dock"], lookahead]])
+    first, rollout = _rollout_functions(problem, steps)
     # the run starts with the actuators at the autopilot's first command (the vehicle is under way)
-    first = ca.Function("autopilot_command", [X, c], [command])
-    a0 = np.array(first(np.r_[x0, np.zeros(dyn.na)], current)).ravel()
-    X0 = np.r_[x0, a0]
-    traj = np.array(rollout(X0, current)).T
-    return np.arange(steps + 1) * _DT, np.vstack([X0, traj])
+    a0 = np.array(first(np.r_[x0, np.zeros(dyn.na), 0.0], current, tables)).ravel()
+    start = np.r_[x0, a0, 0.0]
+    traj = np.array(rollout(start, current, tables)).T
+    X = np.vstack([start, traj])[:, :dyn.nX]
+    return np.arange(steps + 1) * _DT, X
 
 
 def autopilot_guess(problem, x0=None, current=None) -> np.ndarray:
