@@ -205,12 +205,13 @@ def docking_path(problem, x0=None) -> dict:
 
 
 def _autopilot(problem, X, progress, path, c):
-    """Actuator commands (scaled) and the rate of the path progress at extended state ``X`` (SX).
+    """Actuator commands (scaled) at extended state ``X`` (SX), the nominal rate of the path progress
+    [m/s] and the along-track gap [m] between the vehicle and the progress point.
 
-    ``path`` = (s, along, lateral, course, speed) tables (SX, ``_TABLE`` each, see :func:`docking_path`)
-    and the arc length at the dock plane."""
+    ``path`` = (s, along, lateral, course, speed) tables (SX, ``_TABLE`` each, see :func:`docking_path`),
+    the arc length at the dock plane and the longest cross-track lookahead [m]."""
     sc, dyn, veh = problem.scenario, problem.dyn, problem.vehicle
-    table_s, table_along, table_lateral, table_course, table_speed, s_dock, radius = path
+    table_s, table_along, table_lateral, table_course, table_speed, s_dock, lookahead_max = path
     get = {n: X[problem.index(n)] for n in dyn.state_names}
     along, lateral, vertical, heading, pitch = problem.dock_frame(X)
     d = s_dock - progress  # path length left to the dock plane
@@ -225,15 +226,15 @@ def _autopilot(problem, X, progress, path, c):
     moment = 40.0 * e_theta - 40.0 * get["q"]
     commands["n_vctt_fwd"] = _rpm(heave / 2 - moment / arm, veh["k_down"])
     commands["n_vctt_aft"] = _rpm(heave / 2 + moment / arm, veh["k_down"])
-    progress_rate = get["u"]
+    nominal, along_track = get["u"], along - ca.pw_lin(progress, table_s, table_along)
     if sc.dof == 6:
         course = ca.pw_lin(progress, table_s, table_course)
-        gap_along = along - ca.pw_lin(progress, table_s, table_along)
+        gap_along = along_track
         gap_lateral = lateral - ca.pw_lin(progress, table_s, table_lateral)
         along_track = ca.cos(course) * gap_along + ca.sin(course) * gap_lateral
         cross_track = -ca.sin(course) * gap_along + ca.cos(course) * gap_lateral
-        progress_rate = get["u"] * ca.cos(heading - course) + along_track / _PROGRESS_TAU
-        e_psi = course + ca.atan2(-cross_track, ca.fmin(lookahead, radius)) - heading
+        nominal = get["u"] * ca.cos(heading - course)
+        e_psi = course + ca.atan2(-cross_track, ca.fmin(lookahead, lookahead_max)) - heading
         commands["delta_r"] = -2.0 * e_psi + 1.0 * get["r"]
         yaw = 40.0 * e_psi - 40.0 * get["r"]
         sway = -10.0 * cross_track - 20.0 * get["v"]
@@ -241,36 +242,69 @@ def _autopilot(problem, X, progress, path, c):
         commands["n_hctt_aft"] = _rpm(sway / 2 - yaw / arm, veh["k_hctt"])
     scale = dyn.actuator_scale
     command = ca.vertcat(*[commands[n] / scale[j] for j, n in enumerate(dyn.actuator_names)])
-    return command, ca.fmax(progress_rate, 0)
+    return command, nominal, along_track
 
 
-def _rollout_functions(problem, steps: int):
-    """(first command, rollout) CasADi functions of ``problem``, built once per problem and length."""
+def _step_function(problem) -> ca.Function:
+    """One autopilot step of length ``h``: ``(X; s), c, path tables, h -> ((X; s) next, adot)``, built once
+    per problem.
+
+    The actuator rate is constant over the step (as in the NLP) and the state advances through the
+    problem's own interval function, so a run on the NLP's node grid has no defects at all. The rate
+    makes the actuator follow its command with the lag :data:`_TAU`, or reach it at the end of a step
+    longer than that (a longer lag would overshoot); the progress moves with the vehicle and closes
+    the along-track gap with the time constant :data:`_PROGRESS_TAU` (or within a longer step)."""
     if problem not in _ROLLOUTS:
         _ROLLOUTS[problem] = {}
     cache = _ROLLOUTS[problem]
-    if steps not in cache:
+    if "step" not in cache:
         dyn = problem.dyn
         X = ca.SX.sym("X", dyn.nX)
         progress = ca.SX.sym("s")
         c = ca.SX.sym("c", dyn.nc)
+        h = ca.SX.sym("h")
         tables = [ca.SX.sym(name, _TABLE) for name in ("table_s", "table_along", "table_lateral", "table_course",
-                                                               "table_speed")]
-        s_dock, radius = ca.SX.sym("s_dock"), ca.SX.sym("radius")
-        command, rate = _autopilot(problem, X, progress, (*tables, s_dock, radius), c)
+                                                       "table_speed")]
+        scalars = ca.SX.sym("s_dock"), ca.SX.sym("lookahead_max")
+        command, nominal, along_track = _autopilot(problem, X, progress, (*tables, *scalars), c)
         command = ca.fmin(ca.fmax(command, problem.a_low), problem.a_high)
-        adot = ca.fmin(ca.fmax((command - X[dyn.nx:]) / _TAU, -problem.rate_limit), problem.rate_limit)
-        step = ca.vertcat(problem.interval(X, adot, _DT, c),
-                          ca.fmin(ca.fmax(progress + _DT * rate, tables[0][0]), tables[0][-1]))
-        inputs = [ca.vertcat(X, progress), c, ca.vertcat(*tables, s_dock, radius)]
-        step_fn = ca.Function("autopilot_step", inputs, [step])
-        first = ca.Function("autopilot_command", inputs, [command])
-        cache[steps] = (first, step_fn.mapaccum("autopilot_rollout", steps))
-    return cache[steps]
+        adot = ca.fmin(ca.fmax((command - X[dyn.nx:]) / ca.fmax(h, _TAU), -problem.rate_limit), problem.rate_limit)
+        progress_next = progress + h * ca.fmax(nominal, 0) + ca.fmin(h / _PROGRESS_TAU, 1) * along_track
+        step = ca.vertcat(problem.interval(X, adot, h, c), ca.fmin(ca.fmax(progress_next, tables[0][0]), tables[0][-1]))
+        cache["step"] = ca.Function("autopilot_step", [ca.vertcat(X, progress), c, ca.vertcat(*tables, *scalars), h],
+                                    [step, adot, command], ["state", "c", "path", "h"], ["next", "adot", "command"])
+    return cache["step"]
+
+
+def _rollout(problem, steps: int) -> ca.Function:
+    """``steps`` autopilot steps as one CasADi call (``mapaccum``), built once per problem and length."""
+    cache = _ROLLOUTS[problem]
+    if ("rollout", steps) not in cache:
+        cache["rollout", steps] = _step_function(problem).mapaccum("autopilot_rollout", steps)
+    return cache["rollout", steps]
+
+
+def _path_tables(problem, x0) -> np.ndarray:
+    """The path of :func:`docking_path` as the parameter vector of :func:`_step_function`."""
+    path = docking_path(problem, x0)
+    grid = np.linspace(path["s"][0], path["s"][-1], _TABLE)
+    # the cross-track line of sight looks no further ahead than the larger turn radius: a longer lookahead
+    # would cut the path's turns
+    lookahead = _LOOKAHEAD[1] if problem.scenario.dof != 6 else max(path["radii"])
+    return np.concatenate([grid] + [np.interp(grid, path["s"], path[k]) for k in ("along", "lateral", "course", "speed")]
+                          + [[path["dock"], lookahead]])
+
+
+def _start(problem, x0, current, tables) -> np.ndarray:
+    """Initial (X; s): the run starts with the actuators at the autopilot's first command (under way)."""
+    dyn = problem.dyn
+    command = _step_function(problem)(np.r_[x0, np.zeros(dyn.na), 0.0], current, tables, _DT)[2]
+    return np.r_[x0, np.array(command).ravel(), 0.0]
 
 
 def simulate_autopilot(problem, x0=None, current=None, duration=None):
-    """Simulate the path-following autopilot from ``x0`` (reduced state) in ``current``.
+    """Simulate the path-following autopilot from ``x0`` (reduced state) in ``current`` in steps of
+    :data:`_DT` for ``duration`` s (default: the scenario's longest final time).
 
     Returns
     -------
@@ -278,29 +312,26 @@ def simulate_autopilot(problem, x0=None, current=None, duration=None):
     X : numpy.ndarray, shape (M+1, nX)
         Extended states (reduced state, scaled actuators).
     """
-    dyn = problem.dyn
     x0 = problem.initial_state() if x0 is None else np.asarray(x0, float)
     current = problem.current() if current is None else np.asarray(current, float)
     duration = problem.scenario.time["max"] if duration is None else duration
     steps = int(min(math.ceil(duration / _DT), _MAX_STEPS))
-    path = docking_path(problem, x0)
-    grid = np.linspace(path["s"][0], path["s"][-1], _TABLE)
-    # the cross-track line of sight looks no further ahead than the larger turn radius: a longer lookahead
-    # would cut the path's turns
-    lookahead = _LOOKAHEAD[1] if problem.scenario.dof != 6 else max(path["radii"])
-    tables = np.concatenate([grid] + [np.interp(grid, path["s"], path[k]) for k in ("along", "lateral", "course", "speed")]
-                            + [[path["dock"], lookahead]])
-    first, rollout = _rollout_functions(problem, steps)
-    # the run starts with the actuators at the autopilot's first command (the vehicle is under way)
-    a0 = np.array(first(np.r_[x0, np.zeros(dyn.na), 0.0], current, tables)).ravel()
-    start = np.r_[x0, a0, 0.0]
-    traj = np.array(rollout(start, current, tables)).T
-    X = np.vstack([start, traj])[:, :dyn.nX]
-    return np.arange(steps + 1) * _DT, X
+    tables = _path_tables(problem, x0)
+    start = _start(problem, x0, current, tables)
+    traj = np.array(_rollout(problem, steps)(start, current, tables, _DT)[0]).T
+    return np.arange(steps + 1) * _DT, np.vstack([start, traj])[:, :problem.dyn.nX]
 
 
 def autopilot_guess(problem, x0=None, current=None) -> np.ndarray:
-    """Decision vector from the autopilot run, cut where it crosses the dock plane (or comes closest)."""
+    """Decision vector of the autopilot run.
+
+    The fine run (:func:`simulate_autopilot`) gives the duration: where it crosses the dock plane (or
+    comes closest). The autopilot then flies again on the NLP's own grid (``N`` steps of ``T / N``, the
+    actuator rates held over each interval, the state advanced by the problem's interval function), so
+    the guess has no dynamics defects (collocation states, if any, are interpolated from the fine run).
+    """
+    x0 = problem.initial_state() if x0 is None else np.asarray(x0, float)
+    current = problem.current() if current is None else np.asarray(current, float)
     t, X = simulate_autopilot(problem, x0, current)
     along = problem.dock_frame(X)[0]
     crossed = np.nonzero(along >= 0)[0]
@@ -309,12 +340,22 @@ def autopilot_guess(problem, x0=None, current=None) -> np.ndarray:
         T = t[i - 1] + (t[i] - t[i - 1]) * (-along[i - 1]) / (along[i] - along[i - 1])
     else:
         T = t[int(np.argmax(along))]
-    sc = problem.scenario
+    sc, lay = problem.scenario, problem.layout
     T = sc.final_time if sc.final_time is not None else float(np.clip(T, sc.time["min"], sc.time["max"]))
-    return _resample(problem, t, X, T)
+    tables = _path_tables(problem, x0)
+    start = _start(problem, x0, current, tables)
+    nodes, adot, _ = _rollout(problem, lay.N)(start, current, tables, T / lay.N)
+    Xk = np.vstack([start, np.array(nodes).T])[:, :problem.dyn.nX]
+    if not np.all(np.isfinite(Xk)):
+        # the problem's RK4 is unstable over intervals this long (measured: 2 sub-steps diverge above ~1.2 s
+        # at 2 m/s); no trajectory on this grid is consistent, so the fine run is interpolated at the nodes
+        return _resample(problem, t, X, T)
+    Xc = lay.split(_resample(problem, t, X, T))[3] if lay.ncol else None
+    return lay.join(Xk, T, np.array(adot).T, Xc)
 
 
 def _resample(problem, t, X, T):
+    """Decision vector of the run ``(t, X)`` interpolated at the nodes of ``[0, T]``."""
     lay = problem.layout
     nodes = np.linspace(0.0, T, lay.N + 1)
     Xk = np.column_stack([np.interp(nodes, t, X[:, j]) for j in range(X.shape[1])])

@@ -31,7 +31,7 @@ from .scenario import Scenario
 from .solve import Solver
 from .verify import _FEEDBACK_PER_INTERVAL, make_plant, run_mpc, track_tvlqr
 
-__all__ = ["StudyOptions", "StudyResult", "sample_cases", "plan_case", "horizon_intervals", "run_case", "run_study",
+__all__ = ["StudyOptions", "StudyResult", "sample_cases", "case_conditions", "plan_case", "horizon_intervals", "run_case", "run_study",
            "wilson_interval"]
 
 #: Perturbation half-width by confidence level (fraction of the value).
@@ -147,12 +147,19 @@ def plan_case(scenario: Scenario, x0: np.ndarray, current: np.ndarray):
     return problem, solution, attempts, solve_time
 
 
-def run_case(scenario: Scenario, case: dict, options: StudyOptions = StudyOptions()) -> dict:
-    """Plan and fly one case; returns the case's factors with the outcome (``converged``, ``captured``,
-    ``radial`` [m], ``heading_error`` [rad], ``entry_speed`` [m/s], ``solve_time`` [s] summed over the
-    attempts, ``iterations``, ``intervals``, ``attempts``, ``tvlqr_captured``, ``deviation`` [m] of the
-    TVLQR run from the plan, ``controller``: "tvlqr", "mpc" (re-planned) or "none")."""
-    problem, _ = _problem(scenario)
+def case_conditions(problem: DockingProblem, case: dict, options: StudyOptions = StudyOptions()):
+    """The start state and the current of a sampled ``case`` on ``problem``.
+
+    Returns
+    -------
+    x0 : numpy.ndarray, shape (nx,)
+        Reduced start state: ``case["range"]`` m from the dock at ``case["bearing"]`` off its axis, heading
+        ``case["heading"]`` off the dock heading, ``case["depth_offset"]`` m below the dock (clipped to the
+        water column), surge speed ``case["speed"]``.
+    current : numpy.ndarray, shape (nc,)
+        ``options.current_speed`` m/s towards ``case["current_direction"]`` from the dock heading.
+    """
+    scenario = problem.scenario
     dyn, dock = problem.dyn, scenario.dock
     x0 = problem.initial_state()
     along, lateral = -case["range"] * math.cos(case["bearing"]), case["range"] * math.sin(case["bearing"])
@@ -167,7 +174,16 @@ def run_case(scenario: Scenario, case: dict, options: StudyOptions = StudyOption
     direction = dock["heading"] + case["current_direction"]
     ned = {"current_x": options.current_speed * math.cos(direction),
            "current_y": options.current_speed * math.sin(direction), "current_z": 0.0}
-    current = np.array([ned[n] for n in problem.model.current_names])
+    return x0, np.array([ned[n] for n in problem.model.current_names])
+
+
+def run_case(scenario: Scenario, case: dict, options: StudyOptions = StudyOptions()) -> dict:
+    """Plan and fly one case; returns the case's factors with the outcome (``converged``, ``captured``,
+    ``radial`` [m], ``heading_error`` [rad], ``entry_speed`` [m/s], ``solve_time`` [s] summed over the
+    attempts, ``iterations``, ``intervals``, ``attempts``, ``tvlqr_captured``, ``deviation`` [m] of the
+    TVLQR run from the plan, ``controller``: "tvlqr", "mpc" (re-planned) or "none")."""
+    problem, _ = _problem(scenario)
+    x0, current = case_conditions(problem, case, options)
     result = dict(case)
     problem, solution, attempts, solve_time = plan_case(scenario, x0, current)
     result.update(intervals=problem.N, attempts=attempts)
