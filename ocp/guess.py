@@ -35,6 +35,7 @@ import casadi as ca
 import numpy as np
 
 from .dubins import csc_paths
+from .problem import _FUNNEL_GROWTH
 from .transcription import collocation_times
 
 __all__ = ["autopilot_guess", "straight_line_guess", "simulate_autopilot", "docking_path", "steady_turn_radius",
@@ -57,14 +58,15 @@ _PROGRESS_TAU = 1.0
 _OUTSIDE_PENALTY = 10.0
 _TURN_SPEEDS = 5  # turn speeds tried for the last turn, from the entry speed (excluded) to the cruise speed
 _ENTRY_FRACTIONS = (0.0, 0.25, 0.5, 0.75, 1.0)  # entry points tried, as fractions of the funnel length
+_COURSE_TOLERANCE = 1e-6  # rad: a path ending at this course off the dock heading ends on it
 _LOOKAHEAD = (4.0, 20.0)  # m: line-of-sight lookahead half the remaining path, within these bounds
 
 _ROLLOUTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def _rpm(force, k):
-    """RPM that give ``force`` [N] through ``F = k n|n|`` (k > 0)."""
-    return ca.sign(force) * ca.sqrt(ca.fabs(force) / k)
+    """RPM that give ``force`` [N] through ``F = k n|n|`` (0 for a vehicle without the thruster, k = 0)."""
+    return ca.sign(force) * ca.sqrt(ca.fabs(force) / k) if k > 0 else 0 * force
 
 
 def _entry_speed(problem) -> float:
@@ -113,12 +115,14 @@ def steady_turn_radius(problem, speed: float) -> float:
 
 
 def _in_funnel(problem, along, lateral):
-    """True where a dock-frame point keeps the funnel constraint (inside the cone within the funnel length
-    and never past the dock plane): the region the path should stay in."""
+    """True where a dock-frame point keeps the problem's funnel constraint (the cone with its smooth
+    widening beyond the funnel length, :mod:`ocp.problem`) and is not past the dock plane."""
     fun = problem.scenario.funnel
     d = -along
-    cone = fun["mouth_radius"] + d * math.tan(fun["half_angle"])
-    return (d >= 0) & ((d > fun["length"]) | (np.abs(lateral) <= cone))
+    beyond = d - fun["length"]
+    softplus = np.maximum(beyond, 0) + np.log1p(np.exp(-np.abs(beyond)))
+    radius = fun["mouth_radius"] + d * math.tan(fun["half_angle"]) + _FUNNEL_GROWTH * softplus
+    return (d >= 0) & (np.abs(lateral) <= radius)
 
 
 def _speed_profile(s, limit, start_speed, decay):
@@ -190,6 +194,10 @@ def docking_path(problem, x0=None) -> dict:
             for entry in -np.r_[np.asarray(_ENTRY_FRACTIONS) * sc.funnel["length"], sc.funnel["length"] + r2]:
                 for path in csc_paths((along0, lateral0, heading0), (entry, 0.0, 0.0), r1, r2):
                     s, along, lateral, course = path.sample(spacing)
+                    if abs(course[-1]) > _COURSE_TOLERANCE:
+                        # a net extra full turn: the problem's terminal heading is not wrapped, so the
+                        # vehicle would have to unwind it
+                        continue
                     tail = np.linspace(0.0, overrun - entry, max(2, math.ceil((overrun - entry) / spacing) + 1))[1:]
                     first_arc = path.radii[0] * path.arcs[0]
                     last_arc = path.length - path.radii[1] * path.arcs[1]
@@ -201,6 +209,10 @@ def docking_path(problem, x0=None) -> dict:
                                        {"radii": (r1, r2), "entry": float(entry)})
                     if best is None or candidate[0] < best[0]:
                         best = candidate
+    if best is None:
+        raise ValueError(f"no turn-straight-turn path from the start (along {along0:.3g} m, lateral {lateral0:.3g} m, "
+                         f"heading {math.degrees(heading0):.3g} deg off the dock heading) ends on the dock heading; "
+                         f"a heading more than a full turn off the dock heading is not supported")
     return best[1]
 
 
@@ -236,10 +248,15 @@ def _autopilot(problem, X, progress, path, c):
         nominal = get["u"] * ca.cos(heading - course)
         e_psi = course + ca.atan2(-cross_track, ca.fmin(lookahead, lookahead_max)) - heading
         commands["delta_r"] = -2.0 * e_psi + 1.0 * get["r"]
-        yaw = 40.0 * e_psi - 40.0 * get["r"]
-        sway = -10.0 * cross_track - 20.0 * get["v"]
-        commands["n_hctt_fwd"] = _rpm(sway / 2 + yaw / arm, veh["k_hctt"])
-        commands["n_hctt_aft"] = _rpm(sway / 2 - yaw / arm, veh["k_hctt"])
+        # yaw first: far off the path the sway demand would saturate both thrusters the same way and leave
+        # no yaw moment, so sway only gets the thrust the yaw moment leaves over
+        j = dyn.actuator_names.index("n_hctt_fwd")
+        thrust = veh["k_hctt"] * (problem.a_high[j] * dyn.actuator_scale[j]) ** 2  # one thruster at full RPM [N]
+        yaw = ca.fmin(ca.fmax((40.0 * e_psi - 40.0 * get["r"]) / arm, -thrust), thrust)
+        spare = thrust - ca.fabs(yaw)
+        sway = ca.fmin(ca.fmax((-10.0 * cross_track - 20.0 * get["v"]) / 2, -spare), spare)
+        commands["n_hctt_fwd"] = _rpm(sway + yaw, veh["k_hctt"])
+        commands["n_hctt_aft"] = _rpm(sway - yaw, veh["k_hctt"])
     scale = dyn.actuator_scale
     command = ca.vertcat(*[commands[n] / scale[j] for j, n in enumerate(dyn.actuator_names)])
     return command, nominal, along_track
