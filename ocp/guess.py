@@ -114,6 +114,11 @@ def steady_turn_radius(problem, speed: float) -> float:
     return ground / r if r > 0 else math.inf
 
 
+def _points(start, end, spacing):
+    """Points from ``start`` (excluded) to ``end`` (included) at most ``spacing`` apart."""
+    return np.linspace(start, end, max(2, math.ceil((end - start) / spacing) + 1))[1:]
+
+
 def _in_funnel(problem, along, lateral):
     """True where a dock-frame point keeps the problem's funnel constraint (the cone with its smooth
     widening beyond the funnel length, :mod:`ocp.problem`) and is not past the dock plane."""
@@ -198,7 +203,7 @@ def docking_path(problem, x0=None) -> dict:
                         # a net extra full turn: the problem's terminal heading is not wrapped, so the
                         # vehicle would have to unwind it
                         continue
-                    tail = np.linspace(0.0, overrun - entry, max(2, math.ceil((overrun - entry) / spacing) + 1))[1:]
+                    tail = np.r_[_points(0.0, -entry, spacing), _points(-entry, overrun - entry, spacing)]
                     first_arc = path.radii[0] * path.arcs[0]
                     last_arc = path.length - path.radii[1] * path.arcs[1]
                     limit = np.where(s <= first_arc, first_speed, np.where(s >= last_arc, turn_speed, cruise))
@@ -246,7 +251,17 @@ def _autopilot(problem, X, progress, path, c):
         along_track = ca.cos(course) * gap_along + ca.sin(course) * gap_lateral
         cross_track = -ca.sin(course) * gap_along + ca.cos(course) * gap_lateral
         nominal = get["u"] * ca.cos(heading - course)
-        e_psi = course + ca.atan2(-cross_track, ca.fmin(lookahead, lookahead_max)) - heading
+        # line of sight on the course over ground (the current is known), so the vehicle crabs into the
+        # current instead of settling off the path; the last metres are flown on the path's heading (the
+        # dock heading: a terminal constraint) with the cross-track left to the sway thrust
+        velocity = problem.dyn.ode(X, ca.DM.zeros(dyn.na), c, problem.params)
+        vx, vy = velocity[problem.index("x")], velocity[problem.index("y")]
+        dock_heading = sc.dock["heading"]
+        ground_course = ca.atan2(-math.sin(dock_heading) * vx + math.cos(dock_heading) * vy,
+                                 math.cos(dock_heading) * vx + math.sin(dock_heading) * vy)
+        wanted = course + ca.atan2(-cross_track, ca.fmin(lookahead, lookahead_max)) - ground_course
+        fade = ca.fmin(ca.fmax(d / _LOOKAHEAD[0], 0), 1)
+        e_psi = fade * ca.atan2(ca.sin(wanted), ca.cos(wanted)) + (1 - fade) * (course - heading)
         commands["delta_r"] = -2.0 * e_psi + 1.0 * get["r"]
         # yaw first: far off the path the sway demand would saturate both thrusters the same way and leave
         # no yaw moment, so sway only gets the thrust the yaw moment leaves over
