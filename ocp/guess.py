@@ -1,29 +1,31 @@
 """Initial guesses: a dynamically consistent one from a simulated path-following autopilot, and the
 straight line (the baseline the benchmarks compare against).
 
-The autopilot guess (a guess generator, not a controller to fly) has two parts:
+The autopilot guess (a guess generator, not a controller to fly) has three steps:
 
-1. A planar path in the dock frame (:mod:`ocp.dubins`): the shortest turn-straight-turn path from the
-   start pose to an *entry point* on the dock axis, then the axis itself into the dock. The entry
-   point lies at least a funnel length plus one turn radius behind the dock, so the last part of
-   the approach is straight (the funnel binds only over its length) and the autopilot has settled on
-   the axis before it enters the funnel. The turn radius is :data:`TURN_MARGIN` times the vehicle's
-   tightest steady turn at the start speed, simulated on the model (full rudder and, with CTTs,
-   full opposing horizontal thrusters): the path is flyable whatever the vehicle.
-   Entry points further back are tried too, and a path that runs ahead of its entry point (towards
-   or past the dock plane, where the funnel and the "dock plane not passed" constraints bind) is
-   penalised; the shortest remaining path wins. Without that, a close start at a steep bearing
-   makes a line-of-sight autopilot circle the dock (measured: 144 s of guess against a 47 s optimum,
-   and IPOPT failed from it).
-2. A simulation of the model following that path (one CasADi ``mapaccum``): a progress variable
-   ``s`` tracks the vehicle's projection on the path; heading along a line of sight to the path
-   (course of the path at ``s`` plus the cross-track correction); pitch along a line of sight to the
-   dock depth; speed scheduled down to the entry speed over the last :data:`SLOW_DOWN` metres of path;
-   fins and cross-tunnel thrusters both steer (PD laws, forces mapped to RPM through ``F = k n|n|``);
-   actuators follow their commands with a first-order lag within their rate limits.
-
-The guess is the simulated run cut where it crosses the dock plane (or comes closest): its duration
-is the initial final time.
+1. A planar path in the dock frame (:func:`docking_path`, :mod:`ocp.dubins`): a turn-straight-turn
+   path from the start pose to an *entry point* on the dock axis, arriving on the dock heading, then
+   the axis into the dock. Turn radii are :data:`TURN_MARGIN` times the vehicle's tightest steady turn
+   (:func:`steady_turn_radius`, simulated on the model) at the speed each turn is flown: the first at
+   the start speed or slower, the last at a turn speed between the entry and the cruise speed (with
+   tunnel thrusters a slow turn is much tighter). Every combination of turn speeds, entry points
+   (from the dock plane to a turn radius beyond the funnel) and turn directions is scored by its
+   estimated duration (a speed schedule that slows down for the turns and the dock by drag alone),
+   with time spent where the problem's funnel or "dock plane not passed" constraints would be broken
+   counted :data:`_OUTSIDE_PENALTY` times; the best path wins. A line-of-sight autopilot aimed at
+   the dock axis instead circled the dock from close, steep-bearing starts (measured on the seed-0
+   study: 144 s of guess against a 34 s optimum, and IPOPT failed from it).
+2. A simulation of the model following that path (one CasADi ``mapaccum``, steps of :data:`_DT`):
+   a progress variable tracks the vehicle's projection on the path; the course over ground follows a
+   line of sight to the path (so the vehicle crabs into the known current), the last metres on the
+   dock heading with the tunnel thrusters holding the cross-track; pitch along a line of sight to the
+   dock depth; speed by the path's schedule; fins and cross-tunnel thrusters both steer (PD laws,
+   forces mapped to RPM through ``F = k n|n|``, yaw before sway); actuators follow their commands with
+   a first-order lag within their rate limits. Where it crosses the dock plane (or comes closest)
+   sets the duration ``T`` of the guess.
+3. The same autopilot flown again on the NLP's grid (``N`` steps of ``T / N``, actuator rates held
+   over each interval, the state advanced by the problem's own interval function): the guess has no
+   dynamics defects.
 """
 
 from __future__ import annotations
@@ -323,8 +325,8 @@ def _path_tables(problem, x0) -> np.ndarray:
     # the cross-track line of sight looks no further ahead than the larger turn radius: a longer lookahead
     # would cut the path's turns
     lookahead = _LOOKAHEAD[1] if problem.scenario.dof != 6 else max(path["radii"])
-    return np.concatenate([grid] + [np.interp(grid, path["s"], path[k]) for k in ("along", "lateral", "course", "speed")]
-                          + [[path["dock"], lookahead]])
+    columns = [np.interp(grid, path["s"], path[k]) for k in ("along", "lateral", "course", "speed")]
+    return np.concatenate([grid, *columns, [path["dock"], lookahead]])
 
 
 def _start(problem, x0, current, tables) -> np.ndarray:

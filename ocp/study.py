@@ -31,8 +31,8 @@ from .scenario import Scenario
 from .solve import Solver
 from .verify import _FEEDBACK_PER_INTERVAL, make_plant, run_mpc, track_tvlqr
 
-__all__ = ["StudyOptions", "StudyResult", "sample_cases", "case_conditions", "plan_case", "horizon_intervals", "run_case", "run_study",
-           "wilson_interval"]
+__all__ = ["StudyOptions", "StudyResult", "sample_cases", "case_conditions", "plan_case", "horizon_intervals",
+           "run_case", "run_study", "wilson_interval"]
 
 #: Perturbation half-width by confidence level (fraction of the value).
 PERTURBATION = {"high": 0.05, "medium": 0.10, "low": 0.15, "placeholder": 0.20}
