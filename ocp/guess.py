@@ -145,12 +145,18 @@ def _speed_profile(s, limit, start_speed, decay):
 def docking_path(problem, x0=None) -> dict:
     """The planar path the autopilot follows, in the dock frame, with its speed schedule.
 
-    Candidates: for each turn speed (:data:`_TURN_SPEEDS` from the entry speed to the cruise speed) and
-    each entry point on the axis (:data:`_ENTRY_FRACTIONS` of the funnel length, plus one turn radius
-    beyond it), the CSC paths from the start pose (first turn at the start speed) to the entry point
-    (last turn at the turn speed) and on along the axis. Each is scored by its estimated duration (the
-    speed schedule of :func:`_speed_profile`) plus :data:`_OUTSIDE_PENALTY` for every second spent
-    outside the funnel region; the best one is returned.
+    Candidates: for each pair of turn speeds (:data:`_TURN_SPEEDS` from the entry speed to the cruise
+    speed; the first turn no faster than the start speed) and each entry point on the axis
+    (:data:`_ENTRY_FRACTIONS` of the funnel length, and one turn radius beyond it), the CSC paths from
+    the start pose to the entry point that end on the dock heading without an extra full turn, and on
+    along the axis. Each is scored by its estimated duration (the speed schedule of
+    :func:`_speed_profile`) plus :data:`_OUTSIDE_PENALTY` times the seconds spent where the problem's
+    funnel or dock-plane constraints would be broken; the best one is returned.
+
+    Raises
+    ------
+    ValueError
+        No candidate ends on the dock heading (a start heading more than a full turn off it).
 
     Returns
     -------
