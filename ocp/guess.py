@@ -1,45 +1,248 @@
-"""Initial guesses: a dynamically consistent one from a simulated line-of-sight autopilot, and the
+"""Initial guesses: a dynamically consistent one from a simulated path-following autopilot, and the
 straight line (the baseline the benchmarks compare against).
 
-The autopilot (a guess generator, not a controller to fly): speed scheduled down from the initial
-speed to the entry speed over the last ``SLOW_DOWN`` metres; heading along a line of sight to the
-dock axis; pitch along a line of sight to the dock depth; fins and cross-tunnel thrusters both
-steer (PD laws, forces mapped to RPM through ``F = k n|n|``); actuators follow their commands with a
-first-order lag within their rate limits. It is one CasADi ``mapaccum`` call over the whole run.
+The autopilot guess (a guess generator, not a controller to fly) has three steps:
+
+1. A planar path in the dock frame (:func:`docking_path`, :mod:`ocp.dubins`): a turn-straight-turn
+   path from the start pose to an *entry point* on the dock axis, arriving on the dock heading, then
+   the axis into the dock. Turn radii are :data:`TURN_MARGIN` times the vehicle's tightest steady turn
+   (:func:`steady_turn_radius`, simulated on the model) at the speed each turn is flown: the first at
+   the start speed or slower, the last at a turn speed between the entry and the cruise speed (with
+   tunnel thrusters a slow turn is much tighter). Every combination of turn speeds, entry points
+   (from the dock plane to a turn radius beyond the funnel) and turn directions is scored by its
+   estimated duration (a speed schedule that slows down for the turns and the dock by drag alone),
+   with time spent where the problem's funnel or "dock plane not passed" constraints would be broken
+   counted :data:`_OUTSIDE_PENALTY` times; the best path wins. A line-of-sight autopilot aimed at
+   the dock axis instead circled the dock from close, steep-bearing starts (measured on the seed-0
+   study: 144 s of guess against a 34 s optimum, and IPOPT failed from it).
+2. A simulation of the model following that path (one CasADi ``mapaccum``, steps of :data:`_DT`):
+   a progress variable tracks the vehicle's projection on the path; the course over ground follows a
+   line of sight to the path (so the vehicle crabs into the known current), the last metres on the
+   dock heading with the tunnel thrusters holding the cross-track; pitch along a line of sight to the
+   dock depth; speed by the path's schedule; fins and cross-tunnel thrusters both steer (PD laws,
+   forces mapped to RPM through ``F = k n|n|``, yaw before sway); actuators follow their commands with
+   a first-order lag within their rate limits. Where it crosses the dock plane (or comes closest)
+   sets the duration ``T`` of the guess.
+3. The same autopilot flown again on the NLP's grid (``N`` steps of ``T / N``, actuator rates held
+   over each interval, the state advanced by the problem's own interval function): the guess has no
+   dynamics defects.
 """
 
 from __future__ import annotations
 
 import math
+import weakref
 
 import casadi as ca
 import numpy as np
 
+from .dubins import csc_paths
+from .problem import _FUNNEL_GROWTH
 from .transcription import collocation_times
 
-__all__ = ["autopilot_guess", "straight_line_guess", "SLOW_DOWN"]
+__all__ = ["autopilot_guess", "straight_line_guess", "simulate_autopilot", "docking_path", "steady_turn_radius",
+           "SLOW_DOWN", "TURN_MARGIN"]
 
-SLOW_DOWN = 15.0  # m: distance over which the scheduled speed falls to the entry speed
+SLOW_DOWN = 15.0  # m: path length over which the scheduled speed falls to the entry speed
+#: path radius over the tightest steady turn: the autopilot then turns at about two thirds of its yaw
+#: authority and keeps the rest for cross-track corrections and the current
+TURN_MARGIN = 1.5
 _DT = 0.1  # s: simulation step
 _TAU = 0.5  # s: actuator lag
+_MAX_STEPS = 4000  # simulation steps at most (400 s: above the default time.max of 300 s)
+_TURN_SETTLE = 20.0  # s: the steady-turn simulation; the yaw rate settles within ~5 s at 0.5-2 m/s
+_TABLE = 200  # points of the path table (fixed, so the rollout function is built once per problem)
+#: time constant [s] pulling the path progress onto the vehicle's projection: faster than the vehicle
+#: turns (several seconds), slow enough for the explicit update at _DT
+_PROGRESS_TAU = 1.0
+#: a second of path outside the funnel region (past the dock plane, or off the cone within the funnel
+#: length) counts as this many seconds: both are constraints of the problem the guess should not break
+_OUTSIDE_PENALTY = 10.0
+_TURN_SPEEDS = 5  # turn speeds tried for the last turn, from the entry speed (excluded) to the cruise speed
+_ENTRY_FRACTIONS = (0.0, 0.25, 0.5, 0.75, 1.0)  # entry points tried, as fractions of the funnel length
+_COURSE_TOLERANCE = 1e-6  # rad: a path ending at this course off the dock heading ends on it
+_LOOKAHEAD = (4.0, 20.0)  # m: line-of-sight lookahead half the remaining path, within these bounds
+
+_ROLLOUTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def _rpm(force, k):
-    """RPM that give ``force`` [N] through ``F = k n|n|`` (k > 0)."""
-    return ca.sign(force) * ca.sqrt(ca.fabs(force) / k)
+    """RPM that give ``force`` [N] through ``F = k n|n|`` (0 for a vehicle without the thruster, k = 0)."""
+    return ca.sign(force) * ca.sqrt(ca.fabs(force) / k) if k > 0 else 0 * force
 
 
-def _autopilot(problem, X, c):
-    """Actuator commands (scaled) of the autopilot at extended state ``X`` (SX)."""
+def _entry_speed(problem) -> float:
+    terminal = problem.scenario.terminal
+    return 0.5 * (terminal["speed_min"] + terminal["speed_max"])
+
+
+def _trim_rpm(vehicle, speed):
+    """Propeller RPM of steady straight running at ``speed`` [m/s]: thrust ``c_prop n^2`` = drag ``-Xuu u^2``."""
+    return speed * math.sqrt(-vehicle["Xuu"] / vehicle["c_prop"])
+
+
+def steady_turn_radius(problem, speed: float) -> float:
+    """Radius [m] of the vehicle's tightest steady turn at ``speed`` [m/s] (no current).
+
+    Simulated on the problem's model for :data:`_TURN_SETTLE` s from straight running at ``speed``,
+    propeller at the straight-running RPM, full rudder and (if the vehicle has them) both horizontal
+    CTTs at full thrust making a yaw moment in the same sense; radius = horizontal speed / yaw rate.
+    """
+    dyn = problem.dyn
+    if problem.scenario.dof != 6:
+        raise ValueError("a turn radius needs the 6DOF model (the 3DOF model has no yaw)")
+    if problem not in _ROLLOUTS:
+        _ROLLOUTS[problem] = {}
+    cache = _ROLLOUTS[problem]
+    if "turn" not in cache:
+        X = ca.SX.sym("X", dyn.nX)
+        c = ca.SX.sym("c", dyn.nc)
+        step = ca.Function("turn_step", [X, c], [problem.interval(X, ca.DM.zeros(dyn.na), _DT, c)])
+        cache["turn"] = step.mapaccum("turn_rollout", int(round(_TURN_SETTLE / _DT)))
+    x0 = problem.initial_state()
+    x0[:] = 0.0
+    x0[problem.index("u")] = speed
+    x0[problem.index("z")] = problem.scenario.dock["depth"]
+    # starboard turn: negative rudder gives N > 0; the forward HCTT pushes to starboard, the aft to port
+    a = np.zeros(dyn.na)
+    j = dyn.actuator_names.index("n_prop")
+    a[j] = np.clip(_trim_rpm(problem.vehicle, speed) / dyn.actuator_scale[j], problem.a_low[j], problem.a_high[j])
+    for name, bound in (("delta_r", problem.a_low), ("n_hctt_fwd", problem.a_high), ("n_hctt_aft", problem.a_low)):
+        j = dyn.actuator_names.index(name)
+        a[j] = bound[j]
+    end = np.array(cache["turn"](np.r_[x0, a], np.zeros(dyn.nc)))[:, -1]
+    r = abs(end[problem.index("r")])
+    ground = math.hypot(end[problem.index("u")], end[problem.index("v")])
+    return ground / r if r > 0 else math.inf
+
+
+def _points(start, end, spacing):
+    """Points from ``start`` (excluded) to ``end`` (included) at most ``spacing`` apart."""
+    return np.linspace(start, end, max(2, math.ceil((end - start) / spacing) + 1))[1:]
+
+
+def _in_funnel(problem, along, lateral):
+    """True where a dock-frame point keeps the problem's funnel constraint (the cone with its smooth
+    widening beyond the funnel length, :mod:`ocp.problem`) and is not past the dock plane."""
+    fun = problem.scenario.funnel
+    d = -along
+    beyond = d - fun["length"]
+    softplus = np.maximum(beyond, 0) + np.log1p(np.exp(-np.abs(beyond)))
+    radius = fun["mouth_radius"] + d * math.tan(fun["half_angle"]) + _FUNNEL_GROWTH * softplus
+    return (d >= 0) & (np.abs(lateral) <= radius)
+
+
+def _speed_profile(s, limit, start_speed, decay):
+    """Speeds along a path: at most ``limit`` (M,), starting at ``start_speed`` and slowing down in time for
+    every lower limit ahead by drag alone (``du/ds = -decay u``, the propeller stopped), i.e.
+    ``speed_i = min_{j >= i} limit_j exp(decay (s_j - s_i))``."""
+    weighted = limit * np.exp(decay * (s - s[-1]))  # scaled by exp(-decay s_end) against overflow
+    speed = np.minimum.accumulate(weighted[::-1])[::-1] * np.exp(-decay * (s - s[-1]))
+    speed[0] = start_speed
+    return speed
+
+
+def docking_path(problem, x0=None) -> dict:
+    """The planar path the autopilot follows, in the dock frame, with its speed schedule.
+
+    Candidates: for each pair of turn speeds (:data:`_TURN_SPEEDS` from the entry speed to the cruise
+    speed; the first turn no faster than the start speed) and each entry point on the axis
+    (:data:`_ENTRY_FRACTIONS` of the funnel length, and one turn radius beyond it), the CSC paths from
+    the start pose to the entry point that end on the dock heading without an extra full turn, and on
+    along the axis. Each is scored by its estimated duration (the speed schedule of
+    :func:`_speed_profile`) plus :data:`_OUTSIDE_PENALTY` times the seconds spent where the problem's
+    funnel or dock-plane constraints would be broken; the best one is returned.
+
+    Raises
+    ------
+    ValueError
+        No candidate ends on the dock heading (a start heading more than a full turn off it).
+
+    Returns
+    -------
+    dict
+        ``s`` (M,) arc length [m]; ``along``, ``lateral`` (M,) [m]; ``course`` (M,) [rad] relative to the
+        dock heading (continuous); ``speed`` (M,) scheduled speed [m/s]; ``dock`` the arc length at the dock
+        plane [m]; ``duration`` the estimated time to the dock plane [s]; ``radii`` the two turn radii [m]
+        (NaN for 3DOF); ``entry`` the along-axis position of the entry point [m]. The path runs past the
+        dock plane by the longest lookahead so the line of sight has a target there.
+    """
+    sc, veh = problem.scenario, problem.vehicle
+    x0 = problem.initial_state() if x0 is None else np.asarray(x0, float)
+    along0, lateral0, _, heading0, _ = problem.dock_frame(np.r_[x0, np.zeros(problem.dyn.na)])
+    along0, lateral0, heading0 = float(along0), float(lateral0), float(heading0)
+    entry_speed = _entry_speed(problem)
+    cruise = max(sc.initial["speed"], entry_speed)
+    start_speed = max(float(x0[problem.index("u")]), entry_speed)
+    decay = -veh["Xuu"] / (veh["m"] - veh["Xudot"])  # drag deceleration per speed [1/m]
+    overrun = _LOOKAHEAD[1]
+
+    def schedule(s, dock):
+        """The approach schedule: cruise, down to the entry speed over the last SLOW_DOWN m."""
+        return entry_speed + (cruise - entry_speed) * np.clip((dock - s) / SLOW_DOWN, 0.0, 1.0)
+
+    def finish(s, along, lateral, course, limit, dock, extra):
+        speed = _speed_profile(s, np.minimum(limit, schedule(s, dock)), start_speed, decay)
+        before = s <= dock
+        pieces = np.diff(s[before]) / (0.5 * (speed[before][1:] + speed[before][:-1]))
+        outside = ~_in_funnel(problem, along, lateral)[before][1:]
+        duration = float(np.sum(pieces))
+        score = duration + _OUTSIDE_PENALTY * float(np.sum(pieces[outside]))
+        return score, {"s": s, "along": along, "lateral": lateral, "course": course, "speed": speed, "dock": dock,
+                       "duration": duration, **extra}
+
+    if sc.dof != 6:
+        s = np.linspace(0.0, overrun - along0, 50)
+        return finish(s, along0 + s, np.zeros_like(s), np.zeros_like(s), np.full_like(s, cruise), -along0,
+                      {"radii": (math.nan, math.nan), "entry": along0})[1]
+    speeds = np.linspace(entry_speed, cruise, _TURN_SPEEDS)[1:]
+    radius = {float(v): TURN_MARGIN * steady_turn_radius(problem, float(v)) for v in np.r_[speeds, start_speed]}
+    best = None
+    # the first turn is flown at the start speed or slower (drag slows the vehicle on the way in), the last
+    # at any turn speed
+    for first_speed in [v for v in radius if v <= start_speed]:
+        for turn_speed in speeds:
+            r1, r2 = radius[first_speed], radius[float(turn_speed)]
+            spacing = min(r1, r2) / 8  # chord error of the sampled arcs under 0.2 % of the radius
+            for entry in -np.r_[np.asarray(_ENTRY_FRACTIONS) * sc.funnel["length"], sc.funnel["length"] + r2]:
+                for path in csc_paths((along0, lateral0, heading0), (entry, 0.0, 0.0), r1, r2):
+                    s, along, lateral, course = path.sample(spacing)
+                    if abs(course[-1]) > _COURSE_TOLERANCE:
+                        # a net extra full turn: the problem's terminal heading is not wrapped, so the
+                        # vehicle would have to unwind it
+                        continue
+                    tail = np.r_[_points(0.0, -entry, spacing), _points(-entry, overrun - entry, spacing)]
+                    first_arc = path.radii[0] * path.arcs[0]
+                    last_arc = path.length - path.radii[1] * path.arcs[1]
+                    limit = np.where(s <= first_arc, first_speed, np.where(s >= last_arc, turn_speed, cruise))
+                    candidate = finish(np.r_[s, path.length + tail], np.r_[along, entry + tail],
+                                       np.r_[lateral, np.zeros_like(tail)],
+                                       np.r_[course, np.full_like(tail, course[-1])],
+                                       np.r_[limit, np.full_like(tail, cruise)], path.length - entry,
+                                       {"radii": (r1, r2), "entry": float(entry)})
+                    if best is None or candidate[0] < best[0]:
+                        best = candidate
+    if best is None:
+        raise ValueError(f"no turn-straight-turn path from the start (along {along0:.3g} m, lateral {lateral0:.3g} m, "
+                         f"heading {math.degrees(heading0):.3g} deg off the dock heading) ends on the dock heading; "
+                         f"a heading more than a full turn off the dock heading is not supported")
+    return best[1]
+
+
+def _autopilot(problem, X, progress, path, c):
+    """Actuator commands (scaled) at extended state ``X`` (SX), the nominal rate of the path progress
+    [m/s] and the along-track gap [m] between the vehicle and the progress point.
+
+    ``path`` = (s, along, lateral, course, speed) tables (SX, ``_TABLE`` each, see :func:`docking_path`),
+    the arc length at the dock plane and the longest cross-track lookahead [m]."""
     sc, dyn, veh = problem.scenario, problem.dyn, problem.vehicle
+    table_s, table_along, table_lateral, table_course, table_speed, s_dock, lookahead_max = path
     get = {n: X[problem.index(n)] for n in dyn.state_names}
     along, lateral, vertical, heading, pitch = problem.dock_frame(X)
-    d = -along
-    entry = 0.5 * (sc.terminal["speed_min"] + sc.terminal["speed_max"])
-    speed = entry + (max(sc.initial["speed"], entry) - entry) * ca.fmin(ca.fmax(d / SLOW_DOWN, 0), 1)
-    n_trim = speed * math.sqrt(-veh["Xuu"] / veh["c_prop"])
-    commands = {"n_prop": n_trim + 1500.0 * (speed - get["u"])}
-    lookahead = ca.fmin(ca.fmax(0.5 * d, 4.0), 20.0)
+    d = s_dock - progress  # path length left to the dock plane
+    speed = ca.pw_lin(progress, table_s, table_speed)
+    commands = {"n_prop": _trim_rpm(veh, 1.0) * speed + 1500.0 * (speed - get["u"])}
+    lookahead = ca.fmin(ca.fmax(0.5 * d, _LOOKAHEAD[0]), _LOOKAHEAD[1])
     theta_des = ca.fmin(ca.fmax(ca.atan2(vertical, lookahead), -0.35), 0.35)
     e_theta = theta_des - pitch
     commands["delta_s"] = -2.0 * e_theta + 1.0 * get["q"]
@@ -48,20 +251,100 @@ def _autopilot(problem, X, c):
     moment = 40.0 * e_theta - 40.0 * get["q"]
     commands["n_vctt_fwd"] = _rpm(heave / 2 - moment / arm, veh["k_down"])
     commands["n_vctt_aft"] = _rpm(heave / 2 + moment / arm, veh["k_down"])
+    nominal, along_track = get["u"], along - ca.pw_lin(progress, table_s, table_along)
     if sc.dof == 6:
-        psi_des = sc.dock["heading"] + ca.atan2(-lateral, lookahead)
-        e_psi = psi_des - get["psi"]
+        course = ca.pw_lin(progress, table_s, table_course)
+        gap_along = along_track
+        gap_lateral = lateral - ca.pw_lin(progress, table_s, table_lateral)
+        along_track = ca.cos(course) * gap_along + ca.sin(course) * gap_lateral
+        cross_track = -ca.sin(course) * gap_along + ca.cos(course) * gap_lateral
+        nominal = get["u"] * ca.cos(heading - course)
+        # line of sight on the course over ground (the current is known), so the vehicle crabs into the
+        # current instead of settling off the path; the last metres are flown on the path's heading (the
+        # dock heading: a terminal constraint) with the cross-track left to the sway thrust
+        velocity = problem.dyn.ode(X, ca.DM.zeros(dyn.na), c, problem.params)
+        vx, vy = velocity[problem.index("x")], velocity[problem.index("y")]
+        dock_heading = sc.dock["heading"]
+        ground_course = ca.atan2(-math.sin(dock_heading) * vx + math.cos(dock_heading) * vy,
+                                 math.cos(dock_heading) * vx + math.sin(dock_heading) * vy)
+        wanted = course + ca.atan2(-cross_track, ca.fmin(lookahead, lookahead_max)) - ground_course
+        fade = ca.fmin(ca.fmax(d / _LOOKAHEAD[0], 0), 1)
+        e_psi = fade * ca.atan2(ca.sin(wanted), ca.cos(wanted)) + (1 - fade) * (course - heading)
         commands["delta_r"] = -2.0 * e_psi + 1.0 * get["r"]
-        yaw = 40.0 * e_psi - 40.0 * get["r"]
-        sway = -10.0 * lateral - 20.0 * get["v"]
-        commands["n_hctt_fwd"] = _rpm(sway / 2 + yaw / arm, veh["k_hctt"])
-        commands["n_hctt_aft"] = _rpm(sway / 2 - yaw / arm, veh["k_hctt"])
+        # yaw first: far off the path the sway demand would saturate both thrusters the same way and leave
+        # no yaw moment, so sway only gets the thrust the yaw moment leaves over
+        j = dyn.actuator_names.index("n_hctt_fwd")
+        thrust = veh["k_hctt"] * (problem.a_high[j] * dyn.actuator_scale[j]) ** 2  # one thruster at full RPM [N]
+        yaw = ca.fmin(ca.fmax((40.0 * e_psi - 40.0 * get["r"]) / arm, -thrust), thrust)
+        spare = thrust - ca.fabs(yaw)
+        sway = ca.fmin(ca.fmax((-10.0 * cross_track - 20.0 * get["v"]) / 2, -spare), spare)
+        commands["n_hctt_fwd"] = _rpm(sway + yaw, veh["k_hctt"])
+        commands["n_hctt_aft"] = _rpm(sway - yaw, veh["k_hctt"])
     scale = dyn.actuator_scale
-    return ca.vertcat(*[commands[n] / scale[j] for j, n in enumerate(dyn.actuator_names)])
+    command = ca.vertcat(*[commands[n] / scale[j] for j, n in enumerate(dyn.actuator_names)])
+    return command, nominal, along_track
+
+
+def _step_function(problem) -> ca.Function:
+    """One autopilot step of length ``h``: ``(X; s), c, path tables, h -> ((X; s) next, adot)``, built once
+    per problem.
+
+    The actuator rate is constant over the step (as in the NLP) and the state advances through the
+    problem's own interval function, so a run on the NLP's node grid has no defects at all. The rate
+    makes the actuator follow its command with the lag :data:`_TAU`, or reach it at the end of a step
+    longer than that (a longer lag would overshoot); the progress moves with the vehicle and closes
+    the along-track gap with the time constant :data:`_PROGRESS_TAU` (or within a longer step)."""
+    if problem not in _ROLLOUTS:
+        _ROLLOUTS[problem] = {}
+    cache = _ROLLOUTS[problem]
+    if "step" not in cache:
+        dyn = problem.dyn
+        X = ca.SX.sym("X", dyn.nX)
+        progress = ca.SX.sym("s")
+        c = ca.SX.sym("c", dyn.nc)
+        h = ca.SX.sym("h")
+        tables = [ca.SX.sym(name, _TABLE) for name in ("table_s", "table_along", "table_lateral", "table_course",
+                                                       "table_speed")]
+        scalars = ca.SX.sym("s_dock"), ca.SX.sym("lookahead_max")
+        command, nominal, along_track = _autopilot(problem, X, progress, (*tables, *scalars), c)
+        command = ca.fmin(ca.fmax(command, problem.a_low), problem.a_high)
+        adot = ca.fmin(ca.fmax((command - X[dyn.nx:]) / ca.fmax(h, _TAU), -problem.rate_limit), problem.rate_limit)
+        progress_next = progress + h * ca.fmax(nominal, 0) + ca.fmin(h / _PROGRESS_TAU, 1) * along_track
+        step = ca.vertcat(problem.interval(X, adot, h, c), ca.fmin(ca.fmax(progress_next, tables[0][0]), tables[0][-1]))
+        cache["step"] = ca.Function("autopilot_step", [ca.vertcat(X, progress), c, ca.vertcat(*tables, *scalars), h],
+                                    [step, adot, command], ["state", "c", "path", "h"], ["next", "adot", "command"])
+    return cache["step"]
+
+
+def _rollout(problem, steps: int) -> ca.Function:
+    """``steps`` autopilot steps as one CasADi call (``mapaccum``), built once per problem and length."""
+    cache = _ROLLOUTS[problem]
+    if ("rollout", steps) not in cache:
+        cache["rollout", steps] = _step_function(problem).mapaccum("autopilot_rollout", steps)
+    return cache["rollout", steps]
+
+
+def _path_tables(problem, x0) -> np.ndarray:
+    """The path of :func:`docking_path` as the parameter vector of :func:`_step_function`."""
+    path = docking_path(problem, x0)
+    grid = np.linspace(path["s"][0], path["s"][-1], _TABLE)
+    # the cross-track line of sight looks no further ahead than the larger turn radius: a longer lookahead
+    # would cut the path's turns
+    lookahead = _LOOKAHEAD[1] if problem.scenario.dof != 6 else max(path["radii"])
+    columns = [np.interp(grid, path["s"], path[k]) for k in ("along", "lateral", "course", "speed")]
+    return np.concatenate([grid, *columns, [path["dock"], lookahead]])
+
+
+def _start(problem, x0, current, tables) -> np.ndarray:
+    """Initial (X; s): the run starts with the actuators at the autopilot's first command (under way)."""
+    dyn = problem.dyn
+    command = _step_function(problem)(np.r_[x0, np.zeros(dyn.na), 0.0], current, tables, _DT)[2]
+    return np.r_[x0, np.array(command).ravel(), 0.0]
 
 
 def simulate_autopilot(problem, x0=None, current=None, duration=None):
-    """Simulate the autopilot from ``x0`` (reduced state) in ``current``.
+    """Simulate the path-following autopilot from ``x0`` (reduced state) in ``current`` in steps of
+    :data:`_DT` for ``duration`` s (default: the scenario's longest final time).
 
     Returns
     -------
@@ -69,29 +352,26 @@ def simulate_autopilot(problem, x0=None, current=None, duration=None):
     X : numpy.ndarray, shape (M+1, nX)
         Extended states (reduced state, scaled actuators).
     """
-    dyn = problem.dyn
     x0 = problem.initial_state() if x0 is None else np.asarray(x0, float)
     current = problem.current() if current is None else np.asarray(current, float)
     duration = problem.scenario.time["max"] if duration is None else duration
-    steps = int(min(math.ceil(duration / _DT), 4000))
-    X = ca.SX.sym("X", dyn.nX)
-    c = ca.SX.sym("c", dyn.nc)
-    a = X[dyn.nx:]
-    command = ca.fmin(ca.fmax(_autopilot(problem, X, c), problem.a_low), problem.a_high)
-    adot = ca.fmin(ca.fmax((command - a) / _TAU, -problem.rate_limit), problem.rate_limit)
-    step = problem.interval(X, adot, _DT, c)
-    step_fn = ca.Function("autopilot_step", [X, c], [step])
-    rollout = step_fn.mapaccum("autopilot_rollout", steps)
-    # the run starts with the actuators at the autopilot's first command (the vehicle is under way)
-    first = ca.Function("autopilot_command", [X, c], [command])
-    a0 = np.array(first(np.r_[x0, np.zeros(dyn.na)], current)).ravel()
-    X0 = np.r_[x0, a0]
-    traj = np.array(rollout(X0, current)).T
-    return np.arange(steps + 1) * _DT, np.vstack([X0, traj])
+    steps = int(min(math.ceil(duration / _DT), _MAX_STEPS))
+    tables = _path_tables(problem, x0)
+    start = _start(problem, x0, current, tables)
+    traj = np.array(_rollout(problem, steps)(start, current, tables, _DT)[0]).T
+    return np.arange(steps + 1) * _DT, np.vstack([start, traj])[:, :problem.dyn.nX]
 
 
 def autopilot_guess(problem, x0=None, current=None) -> np.ndarray:
-    """Decision vector from the autopilot run, cut where it crosses the dock plane (or comes closest)."""
+    """Decision vector of the autopilot run.
+
+    The fine run (:func:`simulate_autopilot`) gives the duration: where it crosses the dock plane (or
+    comes closest). The autopilot then flies again on the NLP's own grid (``N`` steps of ``T / N``, the
+    actuator rates held over each interval, the state advanced by the problem's interval function), so
+    the guess has no dynamics defects (collocation states, if any, are interpolated from the fine run).
+    """
+    x0 = problem.initial_state() if x0 is None else np.asarray(x0, float)
+    current = problem.current() if current is None else np.asarray(current, float)
     t, X = simulate_autopilot(problem, x0, current)
     along = problem.dock_frame(X)[0]
     crossed = np.nonzero(along >= 0)[0]
@@ -100,12 +380,22 @@ def autopilot_guess(problem, x0=None, current=None) -> np.ndarray:
         T = t[i - 1] + (t[i] - t[i - 1]) * (-along[i - 1]) / (along[i] - along[i - 1])
     else:
         T = t[int(np.argmax(along))]
-    sc = problem.scenario
+    sc, lay = problem.scenario, problem.layout
     T = sc.final_time if sc.final_time is not None else float(np.clip(T, sc.time["min"], sc.time["max"]))
-    return _resample(problem, t, X, T)
+    tables = _path_tables(problem, x0)
+    start = _start(problem, x0, current, tables)
+    nodes, adot, _ = _rollout(problem, lay.N)(start, current, tables, T / lay.N)
+    Xk = np.vstack([start, np.array(nodes).T])[:, :problem.dyn.nX]
+    if not np.all(np.isfinite(Xk)):
+        # the problem's RK4 is unstable over intervals this long (measured: 2 sub-steps diverge above ~1.2 s
+        # at 2 m/s); no trajectory on this grid is consistent, so the fine run is interpolated at the nodes
+        return _resample(problem, t, X, T)
+    Xc = lay.split(_resample(problem, t, X, T))[3] if lay.ncol else None
+    return lay.join(Xk, T, np.array(adot).T, Xc)
 
 
 def _resample(problem, t, X, T):
+    """Decision vector of the run ``(t, X)`` interpolated at the nodes of ``[0, T]``."""
     lay = problem.layout
     nodes = np.linspace(0.0, T, lay.N + 1)
     Xk = np.column_stack([np.interp(nodes, t, X[:, j]) for j in range(X.shape[1])])
