@@ -37,7 +37,6 @@ import casadi as ca
 import numpy as np
 
 from .dubins import csc_paths
-from .problem import _FUNNEL_GROWTH
 from .transcription import collocation_times
 
 __all__ = ["autopilot_guess", "straight_line_guess", "simulate_autopilot", "docking_path", "steady_turn_radius",
@@ -122,14 +121,10 @@ def _points(start, end, spacing):
 
 
 def _in_funnel(problem, along, lateral):
-    """True where a dock-frame point keeps the problem's funnel constraint (the cone with its smooth
-    widening beyond the funnel length, :mod:`ocp.problem`) and is not past the dock plane."""
-    fun = problem.scenario.funnel
-    d = -along
-    beyond = d - fun["length"]
-    softplus = np.maximum(beyond, 0) + np.log1p(np.exp(-np.abs(beyond)))
-    radius = fun["mouth_radius"] + d * math.tan(fun["half_angle"]) + _FUNNEL_GROWTH * softplus
-    return (d >= 0) & (np.abs(lateral) <= radius)
+    """True where a dock-frame point keeps the problem's funnel-wall constraint
+    (:meth:`ocp.problem.DockingProblem.funnel_clearance`) and is not past the dock plane."""
+    along = np.asarray(along, float)
+    return (along <= 0) & (problem.funnel_clearance(along, np.asarray(lateral, float), 0 * along) >= 0)
 
 
 def _speed_profile(s, limit, start_speed, decay):

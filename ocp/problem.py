@@ -20,9 +20,18 @@ Constraints (dock frame, see :mod:`ocp.scenario`):
 
 - initial state: ``x_r(0)`` is a parameter; initial actuators are free or fixed by their bounds at solve time;
 - dock plane never passed before the end (``along <= 0``), reached at the end (``along = 0``);
-- funnel: ``lateral^2 + vertical^2 <= R(d)^2`` with ``d = -along`` and
-  ``R = r_mouth + d tan(alpha) + 10 softplus(d - L)``: the cone, opening so fast beyond the funnel
-  length ``L`` that it stops binding there (a smooth stand-in for "only inside the funnel");
+- funnel, a clearance ``>= 0`` (:meth:`DockingProblem.funnel_clearance`), with ``d = -along``, ``r`` the
+  distance from the axis and ``R(d) = r_mouth + d tan(alpha)`` the cone of length ``L``:
+
+  * ``funnel="keep-out"`` (default): ``R_e(d)^2 - r^2 >= 0`` with ``R_e = R + 10 sp(d - L)``: the whole
+    region beside the funnel (``d < L``, outside the cone) is kept out of; the cone opens so fast
+    beyond ``L`` that it stops binding there (``sp`` the softplus). Convex-like and robust, but
+    conservative: a close, fast start at a steep bearing cannot avoid the region (4 of the 200 D5 starts);
+  * ``funnel="wall"``: only the wall is an obstacle, a band of thickness ``t = 1 m`` (wall and
+    clearance) along ``r = R(d)``, ``0 <= d <= L``: ``(r - R)(r - R - t) + 10 sp(10 (d - L)) / 10 >= 0``
+    (inside the cone or beyond the band; the wall fades out within ~0.1 m beyond ``L``). The vehicle
+    may pass beside the funnel and come back through its mouth; which side of the wall a node is on
+    is decided by the initial guess. Non-convex, so the study uses it when the keep-out form fails;
 - terminal tolerances: lateral, vertical, heading, pitch, entry speed (ground speed along the axis);
 - state bounds: pitch, depth between ``depth_min`` and the seabed; actuator limits and rate limits
   are bounds on ``a`` and ``adot``.
@@ -53,17 +62,26 @@ from .derivatives import nlp_derivatives
 from .scenario import Scenario
 from .transcription import collocation_interval, extended_dynamics, shooting_interval
 
-__all__ = ["DockingProblem", "StageLayout"]
+__all__ = ["DockingProblem", "StageLayout", "FUNNEL_CONSTRAINTS"]
+
+#: The forms of the funnel constraint (module docstring).
+FUNNEL_CONSTRAINTS = ("keep-out", "wall")
 
 _REGULARISATION = 1e-3
 _EPS_RPM = 10.0
-_FUNNEL_GROWTH = 10.0
+_FUNNEL_GROWTH = 10.0  # keep-out form: how fast the cone opens beyond the funnel length
+_WALL_BAND = 1.0  # m: the funnel wall and its clearance
+_WALL_END_SHARPNESS = 10.0  # 1/m: the wall constraint fades out within ~0.1 m beyond the funnel length
+_WALL_END_WEIGHT = 10.0  # m: beyond the end it outweighs the band's deepest value, -(t/2)^2
+_AXIS_EPS = 1e-3  # m: r = sqrt(lateral^2 + vertical^2 + eps^2), differentiable on the axis
 _VELOCITY_BOUNDS = {"u": (-1.0, 3.0), "v": (-2.0, 2.0), "w": (-2.0, 2.0), "q": (-1.0, 1.0), "r": (-1.0, 1.0)}
 
 
 def _softplus(x):
-    """log(1 + exp(x)) without overflow far from the dock (an overflow would give IPOPT NaNs)."""
-    return ca.fmax(x, 0) + ca.log1p(ca.exp(-ca.fabs(x)))
+    """log(1 + exp(x)) without overflow far from the dock (an overflow would give IPOPT NaNs); CasADi or numpy."""
+    if isinstance(x, (ca.SX, ca.MX, ca.DM)):
+        return ca.fmax(x, 0) + ca.log1p(ca.exp(-ca.fabs(x)))
+    return np.maximum(x, 0) + np.log1p(np.exp(-np.abs(x)))
 
 
 @dataclass(frozen=True)
@@ -162,6 +180,8 @@ class DockingProblem:
         Overrides ``scenario.discretisation.transcription``.
     intervals : int, optional
         Overrides ``scenario.discretisation.intervals``.
+    funnel : {"keep-out", "wall"}
+        The funnel constraint (module docstring).
 
     Attributes
     ----------
@@ -206,7 +226,10 @@ class DockingProblem:
     """
 
     def __init__(self, scenario: Scenario, vehicle: auvsym.Vehicle | None = None, transcription: str | None = None,
-                 intervals: int | None = None):
+                 intervals: int | None = None, funnel: str = "keep-out"):
+        if funnel not in FUNNEL_CONSTRAINTS:
+            raise ValueError(f"funnel must be one of {', '.join(FUNNEL_CONSTRAINTS)}, not {funnel!r}")
+        self.funnel = funnel
         self.scenario = scenario
         self.vehicle = vehicle if vehicle is not None else auvsym.load_vehicle(scenario.vehicle)
         self.model = auvsym.build_model(self.vehicle, dof=scenario.dof)
@@ -395,6 +418,34 @@ class DockingProblem:
                 ctt = ctt + k["hctt_power"] * cube(n)
         return prop, ctt
 
+    def funnel_clearance(self, along, lateral, vertical, constants: dict | None = None):
+        """The funnel constraint of :attr:`funnel` (module docstring): >= 0 where a point is allowed.
+
+        Parameters
+        ----------
+        along, lateral, vertical : casadi.SX, casadi.MX, float or numpy.ndarray
+            Dock-frame coordinates [m] (see :meth:`dock_frame`).
+        constants : dict, optional
+            ``mouth_radius`` [m], ``tan_alpha``, ``funnel_length`` [m], numbers or SX (default
+            :attr:`constants`).
+
+        Returns
+        -------
+        Same type as ``along``
+            [m^2]. Keep-out: ``R_e^2 - r^2``, negative beside the funnel. Wall: ``(r - R)(r - R - t) +
+            10 sp(10 (d - L)) / 10``, negative only in the band along the wall.
+        """
+        k = self.constants if constants is None else constants
+        d = -along
+        if self.funnel == "keep-out":
+            radius = k["mouth_radius"] + k["tan_alpha"] * d + _FUNNEL_GROWTH * _softplus(d - k["funnel_length"])
+            return radius ** 2 - (lateral ** 2 + vertical ** 2)
+        sqrt = ca.sqrt if isinstance(along, (ca.SX, ca.MX, ca.DM)) else np.sqrt
+        r = sqrt(lateral ** 2 + vertical ** 2 + _AXIS_EPS ** 2)
+        gap = r - (k["mouth_radius"] + k["tan_alpha"] * d)
+        fade = _WALL_END_WEIGHT * _softplus(_WALL_END_SHARPNESS * (d - k["funnel_length"])) / _WALL_END_SHARPNESS
+        return gap * (gap - _WALL_BAND) + fade
+
     # ------------------------------------------------------------------ stage functions
     def _constants(self) -> dict:
         """The scenario's numbers that enter the stage functions (the ``q`` part of ``P``), by name."""
@@ -453,9 +504,7 @@ class DockingProblem:
         else:
             X_end, residual = collocation_interval(dyn, self.params, self.degree)(X, adot, Xc, h, c)
         along, lateral, vertical, _, _ = self.dock_frame(X, k)
-        d = -along
-        radius = k["mouth_radius"] + k["tan_alpha"] * d + _FUNNEL_GROWTH * _softplus(d - k["funnel_length"])
-        g = ca.vertcat(zn[:nX] - X_end, zn[nX] - T, residual, along, lateral ** 2 + vertical ** 2 - radius ** 2)
+        g = ca.vertcat(zn[:nX] - X_end, zn[nX] - T, residual, along, self.funnel_clearance(along, lateral, vertical, k))
         prop, ctt = self.power(X, k)
         energy = h * (prop + ctt)
         smooth = h * ca.sumsqr(adot * k["inv_rate"])
@@ -557,7 +606,7 @@ class DockingProblem:
             # a start outside the funnel is allowed: the path constraints of node 0 are inactive
             active = k > 0
             add(f"dock plane not passed early (node {k})", 1, -ca.inf, 0.0 if active else ca.inf)
-            add(f"funnel (node {k})", 1, -ca.inf, 0.0 if active else ca.inf)
+            add(f"funnel (node {k})", 1, 0.0 if active else -ca.inf, ca.inf)
         term = sc.terminal
         add("terminal: dock plane reached", 1, 0.0, 0.0)
         if sc.dof == 6:

@@ -98,16 +98,18 @@ _RETRY_OPTIONS = {"ipopt.mu_init": 0.1}
 _CACHE: dict = {}
 
 
-def _problem(scenario: Scenario, intervals: int | None = None, retry: bool = False) -> tuple[DockingProblem, Solver]:
-    """The problem and solver of ``scenario`` with ``intervals`` (default: the scenario's), built once per
-    worker (dicts are unhashable, hence the repr key); ``retry`` gives the solver :data:`_RETRY_OPTIONS`."""
+def _problem(scenario: Scenario, intervals: int | None = None, retry: bool = False,
+             funnel: str = "keep-out") -> tuple[DockingProblem, Solver]:
+    """The problem and solver of ``scenario`` with ``intervals`` (default: the scenario's) and the ``funnel``
+    constraint, built once per worker (dicts are unhashable, hence the repr key); ``retry`` gives the
+    solver :data:`_RETRY_OPTIONS`."""
     intervals = intervals or scenario.discretisation["intervals"]
-    key = (repr(sorted(vars(scenario).items())), intervals, retry)
+    key = (repr(sorted(vars(scenario).items())), intervals, funnel, retry)
     if key not in _CACHE:
         if not any(k[0] == key[0] for k in _CACHE):
             _CACHE.clear()
-        same = [v[0] for k, v in _CACHE.items() if k[:2] == key[:2]]
-        problem = same[0] if same else DockingProblem(scenario, intervals=intervals)
+        same = [v[0] for k, v in _CACHE.items() if k[:3] == key[:3]]
+        problem = same[0] if same else DockingProblem(scenario, intervals=intervals, funnel=funnel)
         _CACHE[key] = (problem, Solver(problem, options=_RETRY_OPTIONS if retry else None))
     return _CACHE[key]
 
@@ -121,7 +123,10 @@ def horizon_intervals(scenario: Scenario, duration: float) -> int:
 
 def plan_case(scenario: Scenario, x0: np.ndarray, current: np.ndarray):
     """Solve one case robustly: the horizon sized by the autopilot guess's duration (at most 100 intervals)
-    and, if IPOPT fails, one retry with 50 more intervals and ``mu_init = 0.1`` from a fresh guess.
+    and, if IPOPT fails, one retry with 50 more intervals and ``mu_init = 0.1`` from a fresh guess; if
+    that fails too, a last attempt with the funnel's wall as the only obstacle (``funnel="wall"`` of
+    :class:`ocp.problem.DockingProblem`: the keep-out region beside the funnel can make a close, fast
+    start infeasible).
 
     Returns
     -------
@@ -137,8 +142,9 @@ def plan_case(scenario: Scenario, x0: np.ndarray, current: np.ndarray):
     duration = problem.layout.split(autopilot_guess(problem, x0, current))[1]
     intervals = horizon_intervals(scenario, duration)
     solve_time, attempts = 0.0, 0
-    for n, retry in ((intervals, False), (intervals + 2 * _INTERVAL_STEP, True)):
-        problem, solver = _problem(scenario, n, retry)
+    for n, retry, funnel in ((intervals, False, "keep-out"), (intervals + 2 * _INTERVAL_STEP, True, "keep-out"),
+                             (intervals, False, "wall")):
+        problem, solver = _problem(scenario, n, retry, funnel)
         solution = solver.solve(x0=x0, current=current, check=False)
         solve_time += solution.solve_time
         attempts += 1
