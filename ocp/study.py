@@ -18,7 +18,8 @@ from __future__ import annotations
 
 import io
 import math
-from concurrent.futures import ProcessPoolExecutor
+import os
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 
 import numpy as np
@@ -284,36 +285,130 @@ class StudyResult:
 
 def run_study(scenario: Scenario, runs: int = 200, seed: int = 0, workers: int = 1, dask_address: str | None = None,
               options: StudyOptions = StudyOptions(), progress: bool = False) -> StudyResult:
-    """Run a seeded Monte-Carlo study locally (``workers`` processes) or on a Dask cluster."""
+    """Run a seeded Monte-Carlo study locally (``workers`` processes) or on a Dask cluster.
+
+    Ctrl-C (KeyboardInterrupt) stops the study on every path: the cases not started are cancelled and
+    the runs finished so far are returned, marked ``interrupted``; with none finished the interrupt is
+    raised again.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The docking scenario every case starts from (its dock, funnel, limits and discretisation).
+    runs : int
+        Number of cases, at least 1.
+    seed : int
+        Seed of :func:`sample_cases`: the same seed gives the same cases and, run on any path, the same
+        outcomes.
+    workers : int
+        Local worker processes (1: run in this process). Ignored with ``dask_address``.
+    dask_address : str, optional
+        Address of a ``dask.distributed`` scheduler (e.g. ``"tcp://host:8786"``) to run the cases on
+        (needs the extra ``auvsym[dask]``).
+    options : StudyOptions
+        Ranges of the sampled factors and the closed-loop settings.
+    progress : bool
+        Show a tqdm progress bar (on stderr) counting finished runs.
+
+    Returns
+    -------
+    StudyResult
+        One dict per finished case (see :func:`run_case`), sorted by case index.
+
+    Raises
+    ------
+    ValueError
+        ``runs`` < 1, or ``dask_address`` given without dask installed.
+    KeyboardInterrupt
+        Ctrl-C before any run finished.
+    """
     if runs < 1:
         raise ValueError(f"runs must be at least 1, not {runs}")
+    from tqdm import tqdm
+
     cases = sample_cases(scenario, runs, seed, options)
     # compile the stage derivatives here once, so parallel workers load them from the cache instead of
     # all compiling the same library at the same time
     _problem(scenario)
-    if dask_address is not None:
-        try:
-            from dask.distributed import Client
-        except ImportError:
-            raise ValueError("--dask needs the optional extra: pip install 'auvsym[dask]'") from None
-        with Client(dask_address) as client:
-            futures = client.map(run_case, [scenario] * runs, cases, [options] * runs, pure=False)
-            results = client.gather(futures)
-    elif workers > 1:
-        with ProcessPoolExecutor(workers) as pool:
-            results = list(pool.map(run_case, [scenario] * runs, cases, [options] * runs))
-    else:
-        iterator = cases
-        if progress:
-            from tqdm import tqdm
+    with tqdm(total=runs, desc="docking runs", unit="run", disable=not progress) as bar:
+        if dask_address is not None:
+            results, interrupted = _run_on_dask(dask_address, scenario, cases, options, bar)
+        elif workers > 1:
+            results, interrupted = _run_in_processes(workers, scenario, cases, options, bar)
+        else:
+            results, interrupted = _run_here(scenario, cases, options, bar)
+    if interrupted and not results:
+        raise KeyboardInterrupt
+    return StudyResult(scenario=scenario.name, cases=sorted(results, key=lambda c: c["index"]),
+                       interrupted=interrupted)
 
-            iterator = tqdm(cases, desc="docking runs", unit="run")
-        results = []
+
+def _run_here(scenario: Scenario, cases: list[dict], options: StudyOptions, bar) -> tuple[list[dict], bool]:
+    """The cases one after the other in this process: (finished runs, interrupted)."""
+    results = []
+    try:
+        for case in cases:
+            results.append(run_case(scenario, case, options))
+            bar.update()
+    except KeyboardInterrupt:
+        return results, True
+    return results, False
+
+
+def _run_in_processes(workers: int, scenario: Scenario, cases: list[dict], options: StudyOptions,
+                      bar) -> tuple[list[dict], bool]:
+    """The cases on ``workers`` local processes, collected as they finish: (finished runs, interrupted).
+
+    On Ctrl-C the cases not started are cancelled and the pool waits for the running ones: a Ctrl-C on
+    the terminal reaches the workers too (same process group), so they stop at once
+    (:func:`_run_case_in_worker`) and only the runs finished before it are kept; an interrupt sent to
+    this process alone lets the cases already handed to the workers finish, and they are kept too."""
+    futures, interrupted = [], False
+    pool = ProcessPoolExecutor(workers)
+    try:
+        for case in cases:
+            futures.append(pool.submit(_run_case_in_worker, scenario, case, options))
+        for future in as_completed(futures):
+            future.result()  # a failed case raises here (and the finally cancels the rest)
+            bar.update()
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        pool.shutdown(cancel_futures=True)
+    # after the shutdown every future not cancelled is done: with a run, or with the interrupt
+    return [f.result() for f in futures if not f.cancelled() and f.exception() is None], interrupted
+
+
+def _run_case_in_worker(scenario: Scenario, case: dict, options: StudyOptions) -> dict:
+    """:func:`run_case` in a pool worker that exits on Ctrl-C.
+
+    A worker that reported the interrupt as the case's exception would go on with the cases already
+    queued for it (the pool cannot cancel those), so the shutdown after a Ctrl-C would wait for them;
+    a worker that exits breaks the pool instead, which fails those cases at once."""
+    try:
+        return run_case(scenario, case, options)
+    except KeyboardInterrupt:
+        os._exit(130)
+
+
+def _run_on_dask(address: str, scenario: Scenario, cases: list[dict], options: StudyOptions,
+                 bar) -> tuple[list[dict], bool]:
+    """The cases on the Dask cluster at ``address``, collected as they finish: (finished runs, interrupted).
+    On Ctrl-C the runs finished on the cluster are fetched and the others cancelled."""
+    try:
+        from dask.distributed import Client
+        from dask.distributed import as_completed as dask_as_completed
+    except ImportError:
+        raise ValueError("--dask needs the optional extra: pip install 'auvsym[dask]'") from None
+    with Client(address) as client:
+        futures = []
         try:
-            for case in iterator:
-                results.append(run_case(scenario, case, options))
-        except KeyboardInterrupt:  # Ctrl-C: return the runs finished so far (marked), unless there are none
-            if not results:
-                raise
-            return StudyResult(scenario=scenario.name, cases=results, interrupted=True)
-    return StudyResult(scenario=scenario.name, cases=sorted(results, key=lambda c: c["index"]))
+            futures = client.map(run_case, [scenario] * len(cases), cases, [options] * len(cases), pure=False)
+            for future in dask_as_completed(futures):
+                future.result()
+                bar.update()
+        except KeyboardInterrupt:
+            finished = [f for f in futures if f.status == "finished"]
+            client.cancel([f for f in futures if f.status != "finished"])
+            return client.gather(finished), True
+        return client.gather(futures), False

@@ -25,7 +25,7 @@ MODULES = ["auvsym", "auvsym.analysis", "auvsym.analysis.reynolds", "auvsym.anal
            "auvsym.ident", "auvsym.ident.log", "auvsym.ident.simulate", "auvsym.ident.synthetic",
            "auvsym.ident.thrust", "auvsym.ident.trajectory", "auvsym.ident.variant",
            "ocp", "ocp.scenario", "ocp.problem", "ocp.derivatives", "ocp.transcription", "ocp.solve",
-           "ocp.verify", "ocp.realtime", "ocp.plots"]
+           "ocp.verify", "ocp.realtime", "ocp.plots", "ocp.guess", "ocp.dubins", "ocp.study"]
 
 
 def _public_objects():
