@@ -12,6 +12,7 @@ at the start speed and the last at the slower approach speed.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -54,6 +55,11 @@ class PlanarPath:
     def sample(self, spacing: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Points every ``spacing`` m or closer (each piece's ends included).
 
+        Parameters
+        ----------
+        spacing : float
+            Largest arc length [m] between two points, positive.
+
         Returns
         -------
         s, x, y, course : numpy.ndarray, shape (M,)
@@ -88,14 +94,32 @@ def _turned(angle: float) -> float:
     return 0.0 if _TWO_PI - angle < _FULL_TURN_TOLERANCE else angle
 
 
-def csc_paths(start, goal, r1: float, r2: float) -> list[PlanarPath]:
-    """The (up to four) CSC paths from pose ``start`` to pose ``goal`` with arc radii ``r1``, ``r2`` [m].
+def csc_paths(start: Sequence[float], goal: Sequence[float], r1: float, r2: float) -> list[PlanarPath]:
+    """The (up to four) CSC paths from pose ``start`` to pose ``goal`` with arc radii ``r1``, ``r2``.
 
     The tangent leaving circle 1 (centre ``c1``, direction ``d1``) at course ``theta`` touches it at
     ``c1 - d1 r1 n(theta)`` with ``n = (-sin, cos)``; arriving on circle 2 it touches at ``c2 - d2 r2 n``.
     The segment between the two must be along ``t(theta) = (cos, sin)``, so
     ``(c2 - c1) . n(theta) = d2 r2 - d1 r1`` and its length is ``(c2 - c1) . t(theta) >= 0``: one course
     per word when the circles are far enough apart, none otherwise (inner tangents of overlapping circles).
+
+    Parameters
+    ----------
+    start, goal : sequence of float, length 3
+        Poses ``(x, y, course)`` [m, m, rad] where the path starts and where it ends.
+    r1, r2 : float
+        Radii [m] of the first and of the last turn, positive.
+
+    Returns
+    -------
+    list of PlanarPath
+        One path per word (LSL, LSR, RSL, RSR) that exists, each ending exactly in ``goal``; arcs in
+        [0, 2 pi) (no path turns a full circle more than it must).
+
+    Raises
+    ------
+    ValueError
+        ``r1`` or ``r2`` is not positive.
     """
     if r1 <= 0 or r2 <= 0:
         raise ValueError(f"turn radii must be positive, not {r1} and {r2} m")
@@ -119,6 +143,27 @@ def csc_paths(start, goal, r1: float, r2: float) -> list[PlanarPath]:
     return paths
 
 
-def shortest_csc_path(start, goal, r1: float, r2: float) -> PlanarPath:
-    """The shortest of :func:`csc_paths` (one always exists: the outer tangents of two circles)."""
+def shortest_csc_path(start: Sequence[float], goal: Sequence[float], r1: float, r2: float) -> PlanarPath:
+    """The shortest of :func:`csc_paths`.
+
+    With equal radii one always exists (the outer tangents of two circles); with unequal radii the outer
+    tangents are missing when one turning circle lies inside the other.
+
+    Parameters
+    ----------
+    start, goal : sequence of float, length 3
+        Poses ``(x, y, course)`` [m, m, rad] where the path starts and where it ends.
+    r1, r2 : float
+        Radii [m] of the first and of the last turn, positive.
+
+    Returns
+    -------
+    PlanarPath
+        The path of least :attr:`PlanarPath.length`.
+
+    Raises
+    ------
+    ValueError
+        ``r1`` or ``r2`` is not positive, or no CSC path exists.
+    """
     return min(csc_paths(start, goal, r1, r2), key=lambda path: path.length)

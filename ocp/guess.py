@@ -37,7 +37,7 @@ import casadi as ca
 import numpy as np
 
 from .dubins import csc_paths
-from .problem import _FUNNEL_GROWTH
+from .problem import _FUNNEL_GROWTH, DockingProblem
 from .transcription import collocation_times
 
 __all__ = ["autopilot_guess", "straight_line_guess", "simulate_autopilot", "docking_path", "steady_turn_radius",
@@ -81,12 +81,29 @@ def _trim_rpm(vehicle, speed):
     return speed * math.sqrt(-vehicle["Xuu"] / vehicle["c_prop"])
 
 
-def steady_turn_radius(problem, speed: float) -> float:
+def steady_turn_radius(problem: DockingProblem, speed: float) -> float:
     """Radius [m] of the vehicle's tightest steady turn at ``speed`` [m/s] (no current).
 
     Simulated on the problem's model for :data:`_TURN_SETTLE` s from straight running at ``speed``,
     propeller at the straight-running RPM, full rudder and (if the vehicle has them) both horizontal
     CTTs at full thrust making a yaw moment in the same sense; radius = horizontal speed / yaw rate.
+
+    Parameters
+    ----------
+    problem : DockingProblem
+        A 6DOF problem: its model, parameters, actuator limits and dock depth (where the turn is run).
+    speed : float
+        Surge speed [m/s] of the straight running the turn starts from.
+
+    Returns
+    -------
+    float
+        Turn radius [m] (``inf`` if the vehicle does not turn).
+
+    Raises
+    ------
+    ValueError
+        ``problem`` is a 3DOF problem (no yaw).
     """
     dyn = problem.dyn
     if problem.scenario.dof != 6:
@@ -142,7 +159,7 @@ def _speed_profile(s, limit, start_speed, decay):
     return speed
 
 
-def docking_path(problem, x0=None) -> dict:
+def docking_path(problem: DockingProblem, x0: np.ndarray | None = None) -> dict:
     """The planar path the autopilot follows, in the dock frame, with its speed schedule.
 
     Candidates: for each pair of turn speeds (:data:`_TURN_SPEEDS` from the entry speed to the cruise
@@ -151,7 +168,16 @@ def docking_path(problem, x0=None) -> dict:
     the start pose to the entry point that end on the dock heading without an extra full turn, and on
     along the axis. Each is scored by its estimated duration (the speed schedule of
     :func:`_speed_profile`) plus :data:`_OUTSIDE_PENALTY` times the seconds spent where the problem's
-    funnel or dock-plane constraints would be broken; the best one is returned.
+    funnel or dock-plane constraints would be broken; the best one is returned. In 3DOF the path is
+    the dock axis from the start.
+
+    Parameters
+    ----------
+    problem : DockingProblem
+        The scenario (dock, funnel, terminal speeds, cruise speed ``initial.speed``) and the model.
+    x0 : numpy.ndarray, shape (nx,), optional
+        Reduced start state in ``problem.dyn.state_names`` order (velocities [m/s, rad/s], NED position
+        [m], angles [rad]); default :meth:`DockingProblem.initial_state`.
 
     Raises
     ------
@@ -342,15 +368,31 @@ def _start(problem, x0, current, tables) -> np.ndarray:
     return np.r_[x0, np.array(command).ravel(), 0.0]
 
 
-def simulate_autopilot(problem, x0=None, current=None, duration=None):
-    """Simulate the path-following autopilot from ``x0`` (reduced state) in ``current`` in steps of
-    :data:`_DT` for ``duration`` s (default: the scenario's longest final time).
+def simulate_autopilot(problem: DockingProblem, x0: np.ndarray | None = None, current: np.ndarray | None = None,
+                       duration: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Simulate the path-following autopilot along :func:`docking_path` in steps of :data:`_DT`.
+
+    Parameters
+    ----------
+    problem : DockingProblem
+        The model (the problem's interval map advances the state), limits and scenario.
+    x0 : numpy.ndarray, shape (nx,), optional
+        Reduced start state in ``problem.dyn.state_names`` order [m/s, rad/s, m, rad]; default
+        :meth:`DockingProblem.initial_state`. The actuators start at the autopilot's first command.
+    current : numpy.ndarray, shape (nc,), optional
+        NED ocean current [m/s] in ``problem.model.current_names`` order; default
+        :meth:`DockingProblem.current`.
+    duration : float, optional
+        Simulated time [s] (default: the scenario's longest final time ``time.max``); at most
+        :data:`_MAX_STEPS` steps are taken.
 
     Returns
     -------
     t : numpy.ndarray, shape (M+1,)
+        Times [s], ``M = ceil(duration / _DT)`` (capped at :data:`_MAX_STEPS`).
     X : numpy.ndarray, shape (M+1, nX)
-        Extended states (reduced state, scaled actuators).
+        Extended states: reduced state [m/s, rad/s, m, rad], then scaled actuators
+        (``problem.dyn.actuator_names``).
     """
     x0 = problem.initial_state() if x0 is None else np.asarray(x0, float)
     current = problem.current() if current is None else np.asarray(current, float)
@@ -362,13 +404,37 @@ def simulate_autopilot(problem, x0=None, current=None, duration=None):
     return np.arange(steps + 1) * _DT, np.vstack([start, traj])[:, :problem.dyn.nX]
 
 
-def autopilot_guess(problem, x0=None, current=None) -> np.ndarray:
+def autopilot_guess(problem: DockingProblem, x0: np.ndarray | None = None,
+                    current: np.ndarray | None = None) -> np.ndarray:
     """Decision vector of the autopilot run.
 
     The fine run (:func:`simulate_autopilot`) gives the duration: where it crosses the dock plane (or
-    comes closest). The autopilot then flies again on the NLP's own grid (``N`` steps of ``T / N``, the
-    actuator rates held over each interval, the state advanced by the problem's interval function), so
-    the guess has no dynamics defects (collocation states, if any, are interpolated from the fine run).
+    comes closest), clipped to the scenario's ``time.min``/``time.max`` (or its fixed final time). The
+    autopilot then flies again on the NLP's own grid (``N`` steps of ``T / N``, the actuator rates held
+    over each interval, the state advanced by the problem's interval function), so the guess has no
+    dynamics defects (collocation states, if any, are interpolated from the fine run). If the interval
+    map diverges on that grid, the fine run is interpolated at the nodes instead.
+
+    Parameters
+    ----------
+    problem : DockingProblem
+        The NLP the guess is for (its layout, interval map, limits).
+    x0 : numpy.ndarray, shape (nx,), optional
+        Reduced start state in ``problem.dyn.state_names`` order [m/s, rad/s, m, rad]; default
+        :meth:`DockingProblem.initial_state`.
+    current : numpy.ndarray, shape (nc,), optional
+        NED ocean current [m/s] in ``problem.model.current_names`` order (known to the planner); default
+        :meth:`DockingProblem.current`.
+
+    Returns
+    -------
+    numpy.ndarray, shape (problem.layout.size,)
+        Decision vector ``w`` (see :class:`ocp.problem.StageLayout`).
+
+    Raises
+    ------
+    ValueError
+        No path to the dock (see :func:`docking_path`).
     """
     x0 = problem.initial_state() if x0 is None else np.asarray(x0, float)
     current = problem.current() if current is None else np.asarray(current, float)
@@ -409,8 +475,27 @@ def _resample(problem, t, X, T):
     return lay.join(Xk, T, adot, Xc)
 
 
-def straight_line_guess(problem, x0=None) -> np.ndarray:
-    """The naive guess: a straight line from the start to the dock at constant speed, actuators at 0."""
+def straight_line_guess(problem: DockingProblem, x0: np.ndarray | None = None) -> np.ndarray:
+    """The naive guess: a straight line from the start to the dock at constant speed, actuators at 0.
+
+    States are interpolated linearly from the start to the dock pose (the dock's position, depth and
+    heading, pitch 0; the velocities stay at the start's) over ``T`` = distance / the mean of the
+    initial and the largest entry speed (at least 0.2 m/s), clipped to ``time.min``/``time.max`` (or
+    the scenario's fixed final time).
+
+    Parameters
+    ----------
+    problem : DockingProblem
+        The NLP the guess is for.
+    x0 : numpy.ndarray, shape (nx,), optional
+        Reduced start state in ``problem.dyn.state_names`` order [m/s, rad/s, m, rad]; default
+        :meth:`DockingProblem.initial_state`.
+
+    Returns
+    -------
+    numpy.ndarray, shape (problem.layout.size,)
+        Decision vector ``w`` (see :class:`ocp.problem.StageLayout`).
+    """
     dyn = problem.dyn
     x0 = problem.initial_state() if x0 is None else np.asarray(x0, float)
     goal = x0.copy()

@@ -21,6 +21,7 @@ import math
 import os
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
+from os import PathLike
 
 import numpy as np
 
@@ -29,8 +30,8 @@ from auvsym.io import atomic_write_text
 from .guess import autopilot_guess
 from .problem import DockingProblem
 from .scenario import Scenario
-from .solve import Solver
-from .verify import _FEEDBACK_PER_INTERVAL, make_plant, run_mpc, track_tvlqr
+from .solve import Solution, Solver
+from .verify import _FEEDBACK_PER_INTERVAL, DockingOutcome, make_plant, run_mpc, track_tvlqr
 
 __all__ = ["StudyOptions", "StudyResult", "sample_cases", "case_conditions", "plan_case", "horizon_intervals",
            "run_case", "run_study", "wilson_interval"]
@@ -44,7 +45,30 @@ FACTORS = ("range", "bearing", "heading", "depth_offset", "speed", "current_dire
 
 @dataclass(frozen=True)
 class StudyOptions:
-    """Ranges of the sampled factors (D5 defaults): metres, degrees, m/s."""
+    """Ranges of the sampled factors (D5 defaults) and the closed-loop settings of a study.
+
+    Attributes
+    ----------
+    range : tuple of float
+        ``(min, max)`` start distance from the dock [m], drawn uniformly.
+    bearing_deg : float
+        Half-width [deg] of the uniform start bearing off the dock axis (6DOF; 0 in 3DOF).
+    heading_deg : float
+        Half-width [deg] of the uniform start heading off the dock heading (6DOF; 0 in 3DOF).
+    depth_offset : float
+        Half-width [m] of the uniform start depth below the dock (clipped to the water column).
+    speed : tuple of float
+        ``(min, max)`` start surge speed [m/s], drawn uniformly.
+    current_speed : float
+        Ocean current speed [m/s]; its horizontal direction is drawn uniformly (3DOF: along or against
+        the dock axis).
+    perturb : bool
+        Fly each case on a plant with perturbed coefficients (:data:`PERTURBATION`); False: the nominal one.
+    replan_deviation : float
+        Largest distance [m] of the TVLQR run from the plan before the case is flown by the MPC instead.
+    mpc_period : float
+        Re-planning period [s] of that MPC.
+    """
 
     range: tuple[float, float] = (20.0, 60.0)
     bearing_deg: float = 60.0
@@ -59,8 +83,28 @@ class StudyOptions:
     mpc_period: float = 2.0
 
 
-def sample_cases(scenario: Scenario, runs: int, seed: int = 0, options: StudyOptions = StudyOptions()):
-    """The ``runs`` cases of a study as dicts of factors (SI units, radians); same seed, same cases."""
+def sample_cases(scenario: Scenario, runs: int, seed: int = 0,
+                 options: StudyOptions = StudyOptions()) -> list[dict]:
+    """The ``runs`` cases of a study as dicts of factors; same seed, same cases.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its ``dof`` decides whether bearing, heading and a horizontal current direction are drawn.
+    runs : int
+        Number of cases.
+    seed : int
+        Seed of the NumPy generator all factors are drawn from, in case order.
+    options : StudyOptions
+        Ranges of the factors.
+
+    Returns
+    -------
+    list of dict
+        One per case: ``index``; ``range`` [m]; ``bearing``, ``heading`` [rad] (0 in 3DOF);
+        ``depth_offset`` [m] below the dock; ``speed`` [m/s]; ``current_direction`` [rad] from the dock
+        heading (3DOF: 0 or pi); ``perturbation_seed`` (int) of the plant's coefficients.
+    """
     rng = np.random.default_rng(seed)
     six = scenario.dof == 6
     cases = []
@@ -114,15 +158,38 @@ def _problem(scenario: Scenario, intervals: int | None = None, retry: bool = Fal
 
 
 def horizon_intervals(scenario: Scenario, duration: float) -> int:
-    """Intervals for a plan of about ``duration`` s: at least the scenario's, about :data:`INTERVAL` s each,
-    rounded up to a multiple of 25, at most 100 (or the scenario's)."""
+    """Number of intervals for a plan of about ``duration``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Supplies the smallest number, ``discretisation.intervals``.
+    duration : float
+        Expected duration of the approach [s] (the autopilot guess's).
+
+    Returns
+    -------
+    int
+        About :data:`INTERVAL` s per interval, rounded up to a multiple of 25, at most 100; never fewer
+        than the scenario's intervals.
+    """
     wanted = min(math.ceil(duration / INTERVAL / _INTERVAL_STEP) * _INTERVAL_STEP, _MAX_INTERVALS)
     return int(max(scenario.discretisation["intervals"], wanted))
 
 
-def plan_case(scenario: Scenario, x0: np.ndarray, current: np.ndarray):
+def plan_case(scenario: Scenario, x0: np.ndarray,
+              current: np.ndarray) -> tuple[DockingProblem, Solution, int, float]:
     """Solve one case robustly: the horizon sized by the autopilot guess's duration (at most 100 intervals)
     and, if IPOPT fails, one retry with 50 more intervals and ``mu_init = 0.1`` from a fresh guess.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The docking scenario (problems are built once per worker and horizon, then reused).
+    x0 : numpy.ndarray, shape (nx,)
+        Reduced start state in ``dyn.state_names`` order [m/s, rad/s, m, rad] (:func:`case_conditions`).
+    current : numpy.ndarray, shape (nc,)
+        NED ocean current [m/s] in ``model.current_names`` order, known to the planner.
 
     Returns
     -------
@@ -131,6 +198,7 @@ def plan_case(scenario: Scenario, x0: np.ndarray, current: np.ndarray):
     solution : Solution
         Its solution (``success`` False if every attempt failed).
     attempts : int
+        Solves made (1 or 2).
     solve_time : float
         Solver wall time summed over the attempts [s].
     """
@@ -148,15 +216,25 @@ def plan_case(scenario: Scenario, x0: np.ndarray, current: np.ndarray):
     return problem, solution, attempts, solve_time
 
 
-def case_conditions(problem: DockingProblem, case: dict, options: StudyOptions = StudyOptions()):
+def case_conditions(problem: DockingProblem, case: dict,
+                    options: StudyOptions = StudyOptions()) -> tuple[np.ndarray, np.ndarray]:
     """The start state and the current of a sampled ``case`` on ``problem``.
+
+    Parameters
+    ----------
+    problem : DockingProblem
+        Supplies the dock, the water column and the state and current names.
+    case : dict
+        One case of :func:`sample_cases`.
+    options : StudyOptions
+        Supplies ``current_speed`` [m/s].
 
     Returns
     -------
     x0 : numpy.ndarray, shape (nx,)
         Reduced start state: ``case["range"]`` m from the dock at ``case["bearing"]`` off its axis, heading
         ``case["heading"]`` off the dock heading, ``case["depth_offset"]`` m below the dock (clipped to the
-        water column), surge speed ``case["speed"]``.
+        water column), surge speed ``case["speed"]`` [m/s]; the other velocities and pitch 0.
     current : numpy.ndarray, shape (nc,)
         ``options.current_speed`` m/s towards ``case["current_direction"]`` from the dock heading.
     """
@@ -179,10 +257,31 @@ def case_conditions(problem: DockingProblem, case: dict, options: StudyOptions =
 
 
 def run_case(scenario: Scenario, case: dict, options: StudyOptions = StudyOptions()) -> dict:
-    """Plan and fly one case; returns the case's factors with the outcome (``converged``, ``captured``,
-    ``radial`` [m], ``heading_error`` [rad], ``entry_speed`` [m/s], ``solve_time`` [s] summed over the
-    attempts, ``iterations``, ``intervals``, ``attempts``, ``tvlqr_captured``, ``deviation`` [m] of the
-    TVLQR run from the plan, ``controller``: "tvlqr", "mpc" (re-planned) or "none")."""
+    """Plan and fly one case.
+
+    The plan (:func:`plan_case`) is solved on the nominal model with the current known, then flown by
+    TVLQR on the perturbed plant; a run that strays more than ``options.replan_deviation`` from the plan
+    is flown by the receding-horizon MPC instead, and that outcome counts.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The docking scenario.
+    case : dict
+        One case of :func:`sample_cases`.
+    options : StudyOptions
+        Current speed, perturbation switch and closed-loop settings.
+
+    Returns
+    -------
+    dict
+        The case's factors with the outcome: ``converged`` (bool), ``captured`` (bool), ``radial`` [m]
+        (distance from the axis at the dock plane; NaN if not reached), ``heading_error`` [rad],
+        ``entry_speed`` [m/s], ``solve_time`` [s] summed over the attempts, ``iterations``,
+        ``intervals``, ``attempts``, ``tvlqr_captured`` (bool), ``deviation`` [m] of the TVLQR run from
+        the plan, ``controller``: "tvlqr", "mpc" (re-planned) or "none" (no plan). Without a plan the
+        outcome numbers are NaN.
+    """
     problem, _ = _problem(scenario)
     x0, current = case_conditions(problem, case, options)
     result = dict(case)
@@ -207,9 +306,24 @@ def run_case(scenario: Scenario, case: dict, options: StudyOptions = StudyOption
     return result
 
 
-def tracking_deviation(problem: DockingProblem, solution, outcome) -> float:
+def tracking_deviation(problem: DockingProblem, solution: Solution, outcome: DockingOutcome) -> float:
     """Largest horizontal-and-vertical distance [m] between the flown path and the plan at the plan's nodes
-    (the closed-loop run samples ``_FEEDBACK_PER_INTERVAL`` steps per interval, so node k is row k * M)."""
+    (the closed-loop run samples ``_FEEDBACK_PER_INTERVAL`` steps per interval, so node k is row k * M).
+
+    Parameters
+    ----------
+    problem : DockingProblem
+        The problem of the plan.
+    solution : Solution
+        The plan.
+    outcome : DockingOutcome
+        The closed-loop run (:func:`ocp.verify.track_tvlqr`); nodes after its end are not compared.
+
+    Returns
+    -------
+    float
+        Distance [m] (3D in 6DOF, in the vertical plane in 3DOF).
+    """
     rows = np.arange(problem.N + 1) * _FEEDBACK_PER_INTERVAL
     rows = rows[rows < len(outcome.X)]
     position = [problem.index(n) for n in ("x", "y", "z") if n in problem.dyn.state_names]
@@ -218,7 +332,22 @@ def tracking_deviation(problem: DockingProblem, solution, outcome) -> float:
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """Wilson score interval of a binomial proportion (95 % for z = 1.96)."""
+    """Wilson score interval of a binomial proportion (95 % for z = 1.96).
+
+    Parameters
+    ----------
+    successes : int
+        Successes (e.g. captured runs), ``0 <= successes <= n``.
+    n : int
+        Trials (runs).
+    z : float
+        Standard-normal quantile of the confidence level.
+
+    Returns
+    -------
+    tuple of float
+        ``(low, high)`` bounds of the proportion, within [0, 1]; ``(0, 1)`` for ``n = 0``.
+    """
     if n == 0:
         return (0.0, 1.0)
     p = successes / n
@@ -229,19 +358,37 @@ def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, flo
 
 @dataclass(frozen=True)
 class StudyResult:
-    """Per-case results of a study and their summary."""
+    """Per-case results of a study and their summary.
+
+    Attributes
+    ----------
+    scenario : str
+        Name of the scenario.
+    cases : list of dict
+        One dict per finished run (:func:`run_case`), sorted by case index.
+    interrupted : bool
+        Ctrl-C stopped the study: ``cases`` holds the runs finished before it.
+    """
 
     scenario: str
     cases: list
-    interrupted: bool = False  #: Ctrl-C stopped the study: ``cases`` holds the runs finished before it
+    interrupted: bool = False
 
     @property
     def capture_probability(self) -> float:
+        """Fraction of the runs that ended captured, in [0, 1]."""
         return sum(c["captured"] for c in self.cases) / len(self.cases)
 
     def miss_factors(self) -> list[tuple[str, float]]:
-        """Factors ranked by how differently they are distributed in missed and captured cases
-        (difference of means over the pooled standard deviation; |bearing|, |heading| by magnitude)."""
+        """Factors ranked by how differently they are distributed in missed and captured cases.
+
+        Returns
+        -------
+        list of (str, float)
+            ``(factor, d)`` for each of :data:`FACTORS`, largest ``|d|`` first: the mean of the missed
+            cases minus that of the captured ones over the pooled standard deviation (dimensionless;
+            ``bearing`` and ``heading`` by magnitude). Empty if every run was captured or none was.
+        """
         missed = [c for c in self.cases if not c["captured"]]
         hit = [c for c in self.cases if c["captured"]]
         if not missed or not hit:
@@ -255,6 +402,9 @@ class StudyResult:
         return sorted(ranking, key=lambda item: -abs(item[1]))
 
     def summary(self) -> str:
+        """A few lines for the terminal: runs and converged solves, capture probability with its 95 %
+        Wilson interval, closed-loop counts (TVLQR alone, re-planned by MPC), solve-time median and 95th
+        percentile [s], and the factors of :meth:`miss_factors`."""
         n = len(self.cases)
         captured = sum(c["captured"] for c in self.cases)
         converged = sum(c["converged"] for c in self.cases)
@@ -274,7 +424,14 @@ class StudyResult:
                          + ", ".join(f"{name} {d:+.2f}" for name, d in factors))
         return "\n".join(lines)
 
-    def write_csv(self, path) -> None:
+    def write_csv(self, path: str | PathLike) -> None:
+        """Write one row per run (the keys of :func:`run_case`, SI units, angles in rad), atomically.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The CSV file; its folder must exist.
+        """
         keys = list(self.cases[0])
         buffer = io.StringIO()
         buffer.write(",".join(keys) + "\n")
