@@ -276,11 +276,11 @@ def run_case(scenario: Scenario, case: dict, options: StudyOptions = StudyOption
     -------
     dict
         The case's factors with the outcome: ``converged`` (bool), ``captured`` (bool), ``radial`` [m]
-        (distance from the axis at the dock plane; NaN if not reached), ``heading_error`` [rad],
-        ``entry_speed`` [m/s], ``solve_time`` [s] summed over the attempts, ``iterations``,
-        ``intervals``, ``attempts``, ``tvlqr_captured`` (bool), ``deviation`` [m] of the TVLQR run from
-        the plan, ``controller``: "tvlqr", "mpc" (re-planned) or "none" (no plan). Without a plan the
-        outcome numbers are NaN.
+        (distance from the axis at the dock plane; NaN if not reached), ``heading_error`` [rad] and
+        ``entry_speed`` [m/s] (ground speed along the axis) there, ``solve_time`` [s] summed over the
+        attempts, ``iterations``, ``intervals``, ``attempts``, ``tvlqr_captured`` (bool), ``deviation``
+        [m] of the TVLQR run from the plan, ``controller``: "tvlqr", "mpc" (re-planned) or "none" (no
+        plan). Without a plan the outcome numbers are NaN.
     """
     problem, _ = _problem(scenario)
     x0, current = case_conditions(problem, case, options)
