@@ -418,7 +418,9 @@ class DockingProblem:
                 ctt = ctt + k["hctt_power"] * cube(n)
         return prop, ctt
 
-    def funnel_clearance(self, along, lateral, vertical, constants: dict | None = None):
+    def funnel_clearance(self, along: ca.SX | ca.MX | float | np.ndarray, lateral: ca.SX | ca.MX | float | np.ndarray,
+                         vertical: ca.SX | ca.MX | float | np.ndarray,
+                         constants: dict | None = None) -> ca.SX | ca.MX | float | np.ndarray:
         """The funnel constraint of :attr:`funnel` (module docstring): >= 0 where a point is allowed.
 
         Parameters
