@@ -20,7 +20,8 @@ def test_clearances_by_hand(scenario):
     fun = scenario.funnel
     radius = fun["mouth_radius"] + 5.0 * math.tan(fun["half_angle"])  # 5 m before the dock plane
     # inside the cone: both allow; beside the funnel, well clear of the wall: only the wall form allows
-    for lateral, allowed in ((0.5 * radius, (True, True)), (radius + 3.0, (False, True)), (radius + 0.3, (False, False))):
+    cases = ((0.5 * radius, (True, True)), (radius + 3.0, (False, True)), (radius + 0.3, (False, False)))
+    for lateral, allowed in cases:
         got = tuple(bool(p.funnel_clearance(-5.0, lateral, 0.0) >= 0) for p in (keep_out, wall))
         assert got == allowed, lateral
     gap = math.sqrt((radius + 0.3) ** 2 + 1e-6) - radius
