@@ -1,6 +1,13 @@
 import pytest
+from hypothesis import settings
 
 import auvsym
+
+# The fuzz tests draw the same examples on every run, so the suite passes or fails the same way on every
+# machine; `pytest --hypothesis-profile=explore` draws new ones (that is how the loader bugs were found).
+settings.register_profile("deterministic", derandomize=True)
+settings.register_profile("explore", derandomize=False, max_examples=1000)
+settings.load_profile("deterministic")
 
 
 @pytest.fixture(scope="session")

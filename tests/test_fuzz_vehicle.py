@@ -51,7 +51,10 @@ def _check_accepted(vehicle: auvsym.Vehicle) -> None:
         assert entry.confidence in CONFIDENCE_LEVELS and entry.units == SPECS[key].units
         if SPECS[key].bound == "positive":
             assert min(values) > 0, key
-    assert np.linalg.eigvalsh(mass_matrix(vehicle.entries)).min() > 0
+    # positive definite in the loader's sense: the symmetric part (an override may make M_A asymmetric,
+    # e.g. Yrdot != Nvdot; eigvalsh of M itself would read only its lower triangle)
+    mass = mass_matrix(vehicle.entries)
+    assert np.linalg.eigvalsh(0.5 * (mass + mass.T)).min() > 0
 
 
 def _check_refused(error: auvsym.VehicleError) -> None:
