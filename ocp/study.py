@@ -34,7 +34,7 @@ from .solve import Solution, Solver
 from .verify import _FEEDBACK_PER_INTERVAL, DockingOutcome, make_plant, run_mpc, track_tvlqr
 
 __all__ = ["StudyOptions", "StudyResult", "sample_cases", "case_conditions", "plan_case", "horizon_intervals",
-           "run_case", "run_study", "wilson_interval"]
+           "run_case", "run_study", "wilson_interval", "solve_by_current_continuation", "CONTINUATION"]
 
 #: Perturbation half-width by confidence level (fraction of the value).
 PERTURBATION = {"high": 0.05, "medium": 0.10, "low": 0.15, "placeholder": 0.20}
@@ -183,9 +183,10 @@ def plan_case(scenario: Scenario, x0: np.ndarray,
               current: np.ndarray) -> tuple[DockingProblem, Solution, int, float]:
     """Solve one case robustly: the horizon sized by the autopilot guess's duration (at most 100 intervals)
     and, if IPOPT fails, one retry with 50 more intervals and ``mu_init = 0.1`` from a fresh guess; if
-    that fails too, a last attempt with the funnel's wall as the only obstacle (``funnel="wall"`` of
+    that fails too, an attempt with the funnel's wall as the only obstacle (``funnel="wall"`` of
     :class:`ocp.problem.DockingProblem`: the keep-out region beside the funnel can make a close, fast
-    start infeasible).
+    start infeasible); and last, the wall form solved by continuation in the current
+    (:func:`solve_by_current_continuation`).
 
     Parameters
     ----------
@@ -203,7 +204,7 @@ def plan_case(scenario: Scenario, x0: np.ndarray,
     solution : Solution
         Its solution (``success`` False if every attempt failed).
     attempts : int
-        Solves made (1 or 2).
+        Attempts made (1 to 4; a continuation counts as one).
     solve_time : float
         Solver wall time summed over the attempts [s].
     """
@@ -218,8 +219,51 @@ def plan_case(scenario: Scenario, x0: np.ndarray,
         solve_time += solution.solve_time
         attempts += 1
         if solution.success:
+            return problem, solution, attempts, solve_time
+    problem, solver = _problem(scenario, intervals, False, "wall")
+    solution, spent = solve_by_current_continuation(solver, x0, current)
+    return problem, solution, attempts + 1, solve_time + spent
+
+
+#: the fractions of the current of :func:`solve_by_current_continuation`
+CONTINUATION = (0.0, 0.25, 0.5, 0.75, 1.0)
+
+
+def solve_by_current_continuation(solver: Solver, x0: np.ndarray, current: np.ndarray,
+                                  fractions: tuple[float, ...] = CONTINUATION) -> tuple[Solution, float]:
+    """Solve in still water first, then in ``fractions`` of the current, each solve starting from the last.
+
+    A start that IPOPT declares infeasible in a strong current from the autopilot guess (D5 seed 0, case
+    193: close, fast, at a steep bearing, with the current across the axis) can be solvable from the
+    still-water optimum, which the current then only deforms.
+
+    Parameters
+    ----------
+    solver : Solver
+        The solver of the problem to solve.
+    x0 : numpy.ndarray, shape (nx,)
+        Reduced start state [m/s, rad/s, m, rad].
+    current : numpy.ndarray, shape (nc,)
+        The NED current [m/s] of the last step.
+    fractions : tuple of float
+        Increasing fractions of ``current``, the last one 1.
+
+    Returns
+    -------
+    solution : Solution
+        The last solve (``success`` False if a step failed: the continuation stops there).
+    solve_time : float
+        Solver wall time summed over the steps [s].
+    """
+    current = np.asarray(current, float)
+    guess, spent = autopilot_guess(solver.problem, x0, fractions[0] * current), 0.0
+    for fraction in fractions:
+        solution = solver.solve(guess, x0=x0, current=fraction * current, check=False)
+        spent += solution.solve_time
+        if not solution.success:
             break
-    return problem, solution, attempts, solve_time
+        guess = solution.w
+    return solution, spent
 
 
 def case_conditions(problem: DockingProblem, case: dict,

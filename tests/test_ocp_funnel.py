@@ -51,3 +51,19 @@ def test_a_close_fast_start_beside_the_funnel_needs_the_wall_form(scenario):
     beside = -along < scenario.funnel["length"]
     assert np.max(np.abs(lateral[beside])) > 10.0  # it did pass beside the funnel
     assert abs(lateral[-1]) <= scenario.terminal["lateral_tol"] + 1e-6
+
+
+def test_continuation_in_the_current_solves_what_a_direct_solve_cannot(scenario):
+    """D5 seed-0 case 193: 20.5 m out at a 52 deg bearing, 1.94 m/s, a 0.2 m/s current across the axis."""
+    from ocp.study import case_conditions, sample_cases, solve_by_current_continuation
+
+    problem = ocp.DockingProblem(scenario, intervals=75, funnel="wall")
+    solver = ocp.Solver(problem)
+    x0, current = case_conditions(problem, sample_cases(scenario, 200, 0)[193])
+    assert np.linalg.norm(current) == pytest.approx(0.2)
+    direct = solver.solve(x0=x0, current=current, check=False)
+    solution, spent = solve_by_current_continuation(solver, x0, current)
+    assert not direct.success and solution.success
+    assert np.allclose(solution.current, current) and spent > 0
+    along, lateral, vertical, _, _ = problem.dock_frame(solution.X)
+    assert along[-1] == pytest.approx(0.0, abs=1e-6) and solution.max_violation < 1e-6
