@@ -126,8 +126,12 @@ def cross_current(result, speed, angle):
     lqr = track_tvlqr(problem, sol, plant)
     print(f"D3 (N = {problem.N}) current {speed} m/s at {angle} deg: TVLQR without replanning "
           f"{lqr.radial * 100:6.1f} cm, {math.degrees(lqr.heading):+5.2f} deg")
-    for label, real_time in (("MPC, IPOPT re-solve", False), ("MPC, real-time iteration", True)):
-        mpc, times, its, resolved = run_mpc(problem, sol, plant, period=1.0, real_time=real_time)
+    variants = [("MPC, IPOPT re-solve", False, None), ("MPC, real-time iteration", True, None)]
+    if problem.N > 50:  # re-planning at 1 Hz needs no finer grid than the bundled N = 50
+        variants.append(("MPC, real-time iteration on an N = 50 grid", True,
+                         ocp.DockingProblem(problem.scenario, intervals=50)))
+    for label, real_time, grid in variants:
+        mpc, times, its, resolved = run_mpc(problem, sol, plant, period=1.0, real_time=real_time, mpc_problem=grid)
         rti = [t for t, r in zip(times, resolved, strict=True) if not r]
         detail = (f"median {np.median(rti) * 1e3:.1f} ms / {np.median(its):.0f} QP it, "
                   f"{sum(resolved)} fallback re-solves" if real_time else

@@ -328,7 +328,8 @@ def track_tvlqr(problem: DockingProblem, solution: Solution, plant: Plant | None
 
 def run_mpc(problem: DockingProblem, solution: Solution, plant: Plant | None = None, period: float = 1.0,
             solver: str = "ipopt", heading_limit: float = math.radians(5), min_horizon: float | None = None,
-            real_time: bool = False) -> tuple[DockingOutcome, list[float], list[int], list[bool]]:
+            real_time: bool = False,
+            mpc_problem: DockingProblem | None = None) -> tuple[DockingOutcome, list[float], list[int], list[bool]]:
     """Receding-horizon MPC: every ``period`` s re-solve from the measured state (actuators fixed to their
     current values) in the plant's current (measured, e.g. by a DVL), warm-started from the previous
     solution, and apply its rates (with the TVLQR of the new plan between re-solves). Stops re-planning
@@ -357,6 +358,9 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Plant | None = N
         Remaining planned time [s] below which the last plan is flown to its end without re-solving.
     real_time : bool
         Re-plan by real-time iterations (see above) instead of re-solves.
+    mpc_problem : DockingProblem, optional
+        The problem the re-plans solve (default ``problem``): the same scenario on another grid, e.g.
+        fewer intervals than the first plan (a 1 Hz re-plan needs no finer grid than ~0.75 s).
 
     Returns
     -------
@@ -370,22 +374,25 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Plant | None = N
     """
     plant = make_plant(problem) if plant is None else plant
     min_horizon = problem.scenario.time["min"] + period if min_horizon is None else min_horizon
+    replanning = problem if mpc_problem is None else mpc_problem
+    if replanning.dyn.nX != problem.dyn.nX or replanning.scenario.dock != problem.scenario.dock:
+        raise ValueError("mpc_problem must be the same vehicle model and dock as problem (another grid)")
     warm = None  # the re-solving solver, built when first needed
     if real_time:
         from .realtime import RealTimeIteration  # verify is imported by realtime
 
-        rti = RealTimeIteration(problem)
-    plan = solution
+        rti = RealTimeIteration(replanning)
+    plan, grid = solution, problem  # the problem whose grid the flown plan is on
     X = solution.X[0].copy()
     times, states = [0.0], [X.copy()]
     t, solve_times, iterations, resolved = 0.0, [], [], []
     while True:
-        gains = tvlqr_gains(problem, plan)
-        h = plan.T / problem.N / _FEEDBACK_PER_INTERVAL
-        steps = max(1, int(round(period / h))) if plan.T > min_horizon else problem.N * _FEEDBACK_PER_INTERVAL
+        gains = tvlqr_gains(grid, plan)
+        h = plan.T / grid.N / _FEEDBACK_PER_INTERVAL
+        steps = max(1, int(round(period / h))) if plan.T > min_horizon else grid.N * _FEEDBACK_PER_INTERVAL
         for j in range(steps):
             k, m = divmod(j, _FEEDBACK_PER_INTERVAL)
-            if k >= problem.N:
+            if k >= grid.N:
                 break
             ref = plan.X[k] + (m / _FEEDBACK_PER_INTERVAL) * (plan.X[k + 1] - plan.X[k])
             adot = np.clip(plan.adot[k] - gains[k] @ (X - ref), -problem.rate_limit, problem.rate_limit)
@@ -395,13 +402,13 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Plant | None = N
             states.append(X.copy())
         if plan.T <= min_horizon or problem.dock_frame(X)[0] >= 0:
             break
-        shifted = _shift(problem, plan, steps * h)
+        shifted, grid = _shift(replanning, plan, steps * h), replanning
         nx = problem.dyn.nx
         step = rti.step(shifted.w, shifted.w, X[:nx], X[nx:], plant.current, shifted.T) if real_time else None
         if step is not None and step.success:
-            plan = _plan(problem, shifted, step.w, step.time, step.qp_iterations)
+            plan = _plan(replanning, shifted, step.w, step.time, step.qp_iterations)
         else:
-            warm = Solver(problem, solver, warm=True) if warm is None else warm
+            warm = Solver(replanning, solver, warm=True) if warm is None else warm
             try:
                 plan = warm.solve(shifted, x0=X[:nx], a0=X[nx:], current=plant.current)
                 elapsed = plan.solve_time
@@ -441,7 +448,10 @@ def _shift(problem, plan: Solution, elapsed: float) -> Solution:
     if lay.ncol:
         Xc = np.tile(X[:-1], problem.degree)
     w = lay.join(X, T, adot, Xc)
+    same_grid = plan.lam_x.size == lay.size and plan.lam_g.size == problem.lbg.size
+    lam_g = plan.lam_g if same_grid else np.zeros(problem.lbg.size)  # multipliers of another grid do not carry
+    lam_x = plan.lam_x if same_grid else np.zeros(lay.size)
     return Solution(w=w, X=X, adot=adot, T=T, t=np.linspace(0, T, problem.N + 1), success=plan.success,
                     status="shifted", iterations=0, solve_time=0.0, cost=plan.cost, energy=plan.energy,
-                    smoothness=plan.smoothness, max_violation=np.nan, lam_g=plan.lam_g, lam_x=plan.lam_x,
+                    smoothness=plan.smoothness, max_violation=np.nan, lam_g=lam_g, lam_x=lam_x,
                     current=plan.current)

@@ -71,3 +71,16 @@ def test_collocation_is_refused_with_a_reason():
     scenario = ocp.load_scenario("vertical_plane").with_changes(discretisation={"intervals": 10})
     with pytest.raises(ValueError, match="shooting"):
         RealTimeIteration(ocp.DockingProblem(scenario, transcription="collocation"))
+
+
+def test_the_real_time_mpc_may_replan_on_a_coarser_grid_than_the_plan(planned):
+    problem, solution, _ = planned  # N = 20
+    coarse = ocp.DockingProblem(problem.scenario, intervals=12)
+    plant = verify.make_plant(problem, current=np.array([0.0, 0.05]))
+    outcome, times, _, resolved = verify.run_mpc(problem, solution, plant, period=2.0, real_time=True,
+                                                 mpc_problem=coarse)
+    assert outcome.reached and outcome.captured and abs(outcome.vertical) < 0.02
+    assert sum(resolved) <= len(resolved) // 4
+    moved = ocp.DockingProblem(problem.scenario.with_changes(dock={"depth": 12.0}), intervals=12)
+    with pytest.raises(ValueError, match="same vehicle model and dock"):
+        verify.run_mpc(problem, solution, plant, real_time=True, mpc_problem=moved)
