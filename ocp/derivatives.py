@@ -26,7 +26,8 @@ from auvsym.codegen.build import FAST_BUILD_FLAGS
 if TYPE_CHECKING:  # ocp.problem imports this module
     from .problem import DockingProblem
 
-__all__ = ["stage_derivatives", "compiled_stage_derivatives", "nlp_derivatives", "solver_options"]
+__all__ = ["stage_derivatives", "compiled_stage_derivatives", "nlp_derivatives", "solver_options",
+           "stage_jacobian_rows"]
 
 
 def stage_derivatives(stage: ca.Function, final: ca.Function) -> dict[str, ca.Function]:
@@ -46,8 +47,9 @@ def stage_derivatives(stage: ca.Function, final: ca.Function) -> dict[str, ca.Fu
     -------
     dict of casadi.Function
         ``stage_grad (z, P) -> (f, df/dz)``, ``stage_jac (z, zn, P) -> (g, dg/d[z; zn])``,
-        ``stage_hess (z, P, sigma, lam) -> triu(d2(sigma f + lam' g)/dz2)`` and the same three for the
-        terminal node (``final_grad``, ``final_jac``, ``final_hess``, without ``zn``).
+        ``stage_hess (z, P, sigma, lam) -> (triu(d2 L/dz2), dL/dz)`` with ``L = sigma f + lam' g`` (the
+        gradient comes with the Hessian at no extra cost) and the same three for the terminal node
+        (``final_grad``, ``final_jac``, ``final_hess``, without ``zn``).
     """
     z, zn, P = (ca.SX.sym(stage.name_in(i), stage.sparsity_in(i)) for i in range(3))
     g, f = stage(z, zn, P)[:2]
@@ -58,19 +60,20 @@ def stage_derivatives(stage: ca.Function, final: ca.Function) -> dict[str, ca.Fu
     lam, lamN = ca.SX.sym("lam", g.numel()), ca.SX.sym("lamN", gN.numel())
 
     def hessian(lagrangian, x):
-        return ca.triu(ca.hessian(lagrangian, x)[0])
+        H, gradient = ca.hessian(lagrangian, x)
+        return [ca.triu(H), gradient]
 
     return {
         "stage_grad": ca.Function("dock_stage_grad", [z, P], [f, ca.gradient(f, z)], ["z", "P"], ["f", "grad"]),
         "stage_jac": ca.Function("dock_stage_jac", [z, zn, P], [g, ca.jacobian(g, ca.vertcat(z, zn))],
                                  ["z", "zn", "P"], ["g", "jac"]),
         "stage_hess": ca.Function("dock_stage_hess", [z, P, sigma, lam],
-                                  [hessian(sigma * f + ca.dot(lam, g_at_zero), z)],
-                                  ["z", "P", "sigma", "lam"], ["hess"]),
+                                  hessian(sigma * f + ca.dot(lam, g_at_zero), z),
+                                  ["z", "P", "sigma", "lam"], ["hess", "grad"]),
         "final_grad": ca.Function("dock_final_grad", [zN, P], [fN, ca.gradient(fN, zN)], ["zN", "P"], ["f", "grad"]),
         "final_jac": ca.Function("dock_final_jac", [zN, P], [gN, ca.jacobian(gN, zN)], ["zN", "P"], ["g", "jac"]),
-        "final_hess": ca.Function("dock_final_hess", [zN, P, sigma, lamN], [hessian(sigma * fN + ca.dot(lamN, gN), zN)],
-                                  ["zN", "P", "sigma", "lam"], ["hess"]),
+        "final_hess": ca.Function("dock_final_hess", [zN, P, sigma, lamN], hessian(sigma * fN + ca.dot(lamN, gN), zN),
+                                  ["zN", "P", "sigma", "lam"], ["hess", "grad"]),
     }
 
 
@@ -120,9 +123,31 @@ def nlp_derivatives(problem: DockingProblem, compiled: bool = True) -> dict[str,
     return _assemble(problem, compiled_stage_derivatives(problem, compiled))
 
 
+def stage_jacobian_rows(problem: DockingProblem, J: ca.MX) -> list[ca.MX]:
+    """The stages' constraint Jacobians placed in the whole decision vector's columns.
+
+    Parameters
+    ----------
+    problem : DockingProblem
+        Supplies the layout.
+    J : casadi.MX, shape (m, N (stage + nX + 1))
+        ``stage_jac`` mapped over the horizon: stage ``k``'s block ``dg_k/d[z_k; zn_k]``.
+
+    Returns
+    -------
+    list of casadi.MX, each shape (m, layout.size)
+        Stage ``k``'s rows of the NLP's constraint Jacobian (its block at columns ``k stage`` onward).
+    """
+    lay = problem.layout
+    width = lay.stage + lay.nX + 1
+    m = J.size1()
+    return [ca.horzcat(ca.MX(m, k * lay.stage), block, ca.MX(m, lay.size - k * lay.stage - width))
+            for k, block in enumerate(ca.horzsplit(J, width))]
+
+
 def _assemble(problem, d: dict[str, ca.Function]) -> dict[str, ca.Function]:
     lay, nx = problem.layout, problem.dyn.nx
-    N, S, width = lay.N, lay.stage, lay.stage + lay.nX + 1
+    N, S, gap = lay.N, lay.stage, lay.nX + 1
     w, x0, c = ca.MX.sym("w", lay.size), ca.MX.sym("x0", nx), ca.MX.sym("c", problem.dyn.nc)
     p = ca.vertcat(x0, c)
     P = problem.stage_parameters(c)
@@ -130,30 +155,31 @@ def _assemble(problem, d: dict[str, ca.Function]) -> dict[str, ca.Function]:
 
     F, GF = d["stage_grad"].map(N)(Z, P)
     fN, gfN = d["final_grad"](zN, P)
-    grad_f = ca.Function("nlp_grad_f", [w, p], [ca.sum2(F) + fN, ca.vertcat(ca.vec(GF), gfN)],
-                         ["x", "p"], ["f", "grad_f_x"])
+    gradient = ca.vertcat(ca.vec(GF), gfN)
+    grad_f = ca.Function("nlp_grad_f", [w, p], [ca.sum2(F) + fN, gradient], ["x", "p"], ["f", "grad_f_x"])
 
     G, J = d["stage_jac"].map(N)(Z, ZN, P)
     gN, JN = d["final_jac"](zN, P)
     m = G.size1()
-    rows = [ca.horzcat(ca.DM.eye(nx), ca.DM(nx, lay.size - nx))]
-    for k, block in enumerate(ca.horzsplit(J, width)):
-        rows.append(ca.horzcat(ca.MX(m, k * S), block, ca.MX(m, lay.size - k * S - width)))
-    rows.append(ca.horzcat(ca.MX(gN.numel(), N * S), JN))
+    rows = [ca.horzcat(ca.DM.eye(nx), ca.DM(nx, lay.size - nx)), *stage_jacobian_rows(problem, J),
+            ca.horzcat(ca.MX(gN.numel(), N * S), JN)]
     jac_g = ca.Function("nlp_jac_g", [w, p], [ca.vertcat(w[:nx] - x0, ca.vec(G), gN), ca.vertcat(*rows)],
                         ["x", "p"], ["g", "jac_g_x"])
 
     lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", nx + m * N + gN.numel())
-    H = d["stage_hess"].map(N)(Z, P, lam_f, ca.reshape(lam_g[nx:nx + m * N], m, N))
-    HN = d["final_hess"](zN, P, lam_f, lam_g[nx + m * N:])
+    lam_init, lam_stages, lam_final = lam_g[:nx], ca.reshape(lam_g[nx:nx + m * N], m, N), lam_g[nx + m * N:]
+    H, grad_z = d["stage_hess"].map(N)(Z, P, lam_f, lam_stages)
+    HN, grad_N = d["final_hess"](zN, P, lam_f, lam_final)
     upper = ca.diagcat(*ca.horzsplit(H, S), HN)
     hess_lag = ca.Function("nlp_hess_l", [w, p, lam_f, lam_g], [upper], ["x", "p", "lam_f", "lam_g"],
                            ["triu_hess_gamma_x_x"])
-    gradient = grad_f(w, p)[1]
-    _, jacobian = jac_g(w, p)
+    # the Lagrangian's gradient: each stage's own (from its Hessian function), plus what enters linearly:
+    # the initial state (coefficient 1 on X_0) and the gaps (coefficient 1 on the next stage's [X; T])
+    linear = ca.horzcat(ca.vertcat(lam_init, ca.MX(gap - nx, 1)), lam_stages[:gap, :N - 1])
+    linear = ca.vertcat(linear, ca.MX(S - gap, N))
+    grad_lagrangian = ca.vertcat(ca.vec(grad_z + linear), grad_N + lam_stages[:gap, N - 1])
     fatrop_hess_l = ca.Function(
-        "nlp_hess_l", [w, p, lam_f, lam_g],
-        [lam_f * gradient + ca.mtimes(jacobian.T, lam_g), upper + upper.T - ca.diag(ca.diag(upper))],
+        "nlp_hess_l", [w, p, lam_f, lam_g], [grad_lagrangian, upper + upper.T - ca.diag(ca.diag(upper))],
         ["x", "p", "lam_f", "lam_g"], ["grad_gamma_x", "hess_gamma_x_x"])
     fatrop_grad_f = ca.Function("nlp_grad_f", [w, p], [gradient], ["x", "p"], ["grad_f_x"])
     return {"grad_f": grad_f, "jac_g": jac_g, "hess_lag": hess_lag, "fatrop_grad_f": fatrop_grad_f,

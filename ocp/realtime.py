@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .derivatives import compiled_stage_derivatives
+from .derivatives import compiled_stage_derivatives, stage_jacobian_rows
 from .problem import DockingProblem
 from .verify import tracking_weights
 
@@ -100,14 +100,15 @@ class RealTimeIteration:
         Z, ZN, zN = problem.stage_variables(w)
         G, J = d["stage_jac"].map(N)(Z, ZN, P)
         g_N, J_N = d["final_jac"](zN, P)
+        m, gap = G.size1(), nX + 1
         self.max_gap = max_gap
-        self._max_gap = ca.Function("dock_rti_max_gap", [w, c], [ca.mmax(ca.fabs(G[:nX + 1, :]))], ["w", "c"],
+        # the gaps after a step: the stage values alone, not the Jacobians
+        values = problem.stage.map(N)(Z, ZN, P)[0]
+        self._max_gap = ca.Function("dock_rti_max_gap", [w, c], [ca.mmax(ca.fabs(values[:gap, :]))], ["w", "c"],
                                     ["gap"])
-        m, gap, width = G.size1(), nX + 1, S + nX + 1
         lbg, ubg = problem.lbg, problem.ubg
         rows, low, high, ng = [], [], [], []
-        for k, block in enumerate(ca.horzsplit(J, width)):
-            stage = ca.horzcat(ca.MX(m, k * S), block, ca.MX(m, lay.size - k * S - width))
+        for k, stage in enumerate(stage_jacobian_rows(problem, J)):
             first = nx + k * m  # the stage's first row in the NLP's g (after the initial-state rows)
             rows.append(-stage[:gap, :])  # X_{k+1} - F(z_k) = 0, written F(z_k) - X_{k+1} = 0 (-I on x_{k+1})
             low.append(G[:gap, k])
