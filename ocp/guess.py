@@ -40,8 +40,8 @@ from .dubins import csc_paths
 from .problem import DockingProblem
 from .transcription import collocation_times
 
-__all__ = ["autopilot_guess", "straight_line_guess", "simulate_autopilot", "docking_path", "steady_turn_radius",
-           "SLOW_DOWN", "TURN_MARGIN"]
+__all__ = ["autopilot_guess", "autopilot_run", "straight_line_guess", "simulate_autopilot", "docking_path",
+           "steady_turn_radius", "SLOW_DOWN", "TURN_MARGIN"]
 
 SLOW_DOWN = 15.0  # m: path length over which the scheduled speed falls to the entry speed
 #: path radius over the tightest steady turn: the autopilot then turns at about two thirds of its yaw
@@ -400,16 +400,56 @@ def simulate_autopilot(problem: DockingProblem, x0: np.ndarray | None = None, cu
     return np.arange(steps + 1) * _DT, np.vstack([start, traj])[:, :problem.dyn.nX]
 
 
-def autopilot_guess(problem: DockingProblem, x0: np.ndarray | None = None,
-                    current: np.ndarray | None = None) -> np.ndarray:
+def autopilot_run(problem: DockingProblem, x0: np.ndarray | None = None,
+                  current: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, float]:
+    """The fine autopilot run (:func:`simulate_autopilot`) and the duration of the guess it gives.
+
+    The duration is where the run crosses the dock plane (or comes closest), clipped to the scenario's
+    ``time.min``/``time.max`` (or its fixed final time). The run does not depend on the problem's grid,
+    so one run serves every horizon ``N`` of the same scenario and funnel form (:func:`autopilot_guess`).
+
+    Parameters
+    ----------
+    problem : DockingProblem
+        The scenario, model and funnel form of the run.
+    x0 : numpy.ndarray, shape (nx,), optional
+        Reduced start state [m/s, rad/s, m, rad]; default :meth:`DockingProblem.initial_state`.
+    current : numpy.ndarray, shape (nc,), optional
+        NED ocean current [m/s] (known to the planner); default :meth:`DockingProblem.current`.
+
+    Returns
+    -------
+    t : numpy.ndarray, shape (M+1,)
+        Times of the run [s].
+    X : numpy.ndarray, shape (M+1, nX)
+        Extended states of the run.
+    T : float
+        Duration of the guess [s].
+    """
+    x0 = problem.initial_state() if x0 is None else np.asarray(x0, float)
+    current = problem.current() if current is None else np.asarray(current, float)
+    t, X = simulate_autopilot(problem, x0, current)
+    along = problem.dock_frame(X)[0]
+    crossed = np.nonzero(along >= 0)[0]
+    if crossed.size and crossed[0] > 0:
+        i = crossed[0]
+        T = t[i - 1] + (t[i] - t[i - 1]) * (-along[i - 1]) / (along[i] - along[i - 1])
+    else:
+        T = t[int(np.argmax(along))]
+    sc = problem.scenario
+    T = sc.final_time if sc.final_time is not None else float(np.clip(T, sc.time["min"], sc.time["max"]))
+    return t, X, T
+
+
+def autopilot_guess(problem: DockingProblem, x0: np.ndarray | None = None, current: np.ndarray | None = None,
+                    run: tuple[np.ndarray, np.ndarray, float] | None = None) -> np.ndarray:
     """Decision vector of the autopilot run.
 
-    The fine run (:func:`simulate_autopilot`) gives the duration: where it crosses the dock plane (or
-    comes closest), clipped to the scenario's ``time.min``/``time.max`` (or its fixed final time). The
-    autopilot then flies again on the NLP's own grid (``N`` steps of ``T / N``, the actuator rates held
-    over each interval, the state advanced by the problem's interval function), so the guess has no
-    dynamics defects (collocation states, if any, are interpolated from the fine run). If the interval
-    map diverges on that grid, the fine run is interpolated at the nodes instead.
+    The fine run (:func:`autopilot_run`) gives the duration. The autopilot then flies again on the
+    NLP's own grid (``N`` steps of ``T / N``, the actuator rates held over each interval, the state
+    advanced by the problem's interval function), so the guess has no dynamics defects (collocation
+    states, if any, are interpolated from the fine run). If the interval map diverges on that grid, the
+    fine run is interpolated at the nodes instead.
 
     Parameters
     ----------
@@ -421,6 +461,9 @@ def autopilot_guess(problem: DockingProblem, x0: np.ndarray | None = None,
     current : numpy.ndarray, shape (nc,), optional
         NED ocean current [m/s] in ``problem.model.current_names`` order (known to the planner); default
         :meth:`DockingProblem.current`.
+    run : tuple, optional
+        :func:`autopilot_run` of the same start and current on a problem of the same scenario and funnel
+        form (any ``N``), to reuse instead of flying it again.
 
     Returns
     -------
@@ -434,16 +477,8 @@ def autopilot_guess(problem: DockingProblem, x0: np.ndarray | None = None,
     """
     x0 = problem.initial_state() if x0 is None else np.asarray(x0, float)
     current = problem.current() if current is None else np.asarray(current, float)
-    t, X = simulate_autopilot(problem, x0, current)
-    along = problem.dock_frame(X)[0]
-    crossed = np.nonzero(along >= 0)[0]
-    if crossed.size and crossed[0] > 0:
-        i = crossed[0]
-        T = t[i - 1] + (t[i] - t[i - 1]) * (-along[i - 1]) / (along[i] - along[i - 1])
-    else:
-        T = t[int(np.argmax(along))]
-    sc, lay = problem.scenario, problem.layout
-    T = sc.final_time if sc.final_time is not None else float(np.clip(T, sc.time["min"], sc.time["max"]))
+    t, X, T = autopilot_run(problem, x0, current) if run is None else run
+    lay = problem.layout
     tables = _path_tables(problem, x0)
     start = _start(problem, x0, current, tables)
     nodes, adot, _ = _rollout(problem, lay.N)(start, current, tables, T / lay.N)

@@ -27,7 +27,7 @@ import numpy as np
 
 from auvsym.io import atomic_write_text
 
-from .guess import autopilot_guess
+from .guess import autopilot_guess, autopilot_run
 from .problem import DockingProblem
 from .scenario import Scenario
 from .solve import Solution, Solver
@@ -209,13 +209,14 @@ def plan_case(scenario: Scenario, x0: np.ndarray,
         Solver wall time summed over the attempts [s].
     """
     problem, _ = _problem(scenario)
-    duration = problem.layout.split(autopilot_guess(problem, x0, current))[1]
-    intervals = horizon_intervals(scenario, duration)
+    run = autopilot_run(problem, x0, current)  # the keep-out attempts' guesses reuse it on their grids
+    intervals = horizon_intervals(scenario, run[2])
     solve_time, attempts = 0.0, 0
     for n, retry, funnel in ((intervals, False, "keep-out"), (intervals + 2 * _INTERVAL_STEP, True, "keep-out"),
                              (intervals, False, "wall")):
         problem, solver = _problem(scenario, n, retry, funnel)
-        solution = solver.solve(x0=x0, current=current, check=False)
+        guess = autopilot_guess(problem, x0, current, run if funnel == "keep-out" else None)
+        solution = solver.solve(guess, x0=x0, current=current, check=False)
         solve_time += solution.solve_time
         attempts += 1
         if solution.success:
