@@ -429,13 +429,7 @@ def autopilot_run(problem: DockingProblem, x0: np.ndarray | None = None,
     x0 = problem.initial_state() if x0 is None else np.asarray(x0, float)
     current = problem.current() if current is None else np.asarray(current, float)
     t, X = simulate_autopilot(problem, x0, current)
-    along = problem.dock_frame(X)[0]
-    crossed = np.nonzero(along >= 0)[0]
-    if crossed.size and crossed[0] > 0:
-        i = crossed[0]
-        T = t[i - 1] + (t[i] - t[i - 1]) * (-along[i - 1]) / (along[i] - along[i - 1])
-    else:
-        T = t[int(np.argmax(along))]
+    T = problem.dock_plane_crossing(t, X)[0]
     sc = problem.scenario
     T = sc.final_time if sc.final_time is not None else float(np.clip(T, sc.time["min"], sc.time["max"]))
     return t, X, T

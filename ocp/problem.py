@@ -323,6 +323,35 @@ class DockingProblem:
             along, lateral, heading = x - k["dock_x"], 0 * x, 0 * x
         return along, lateral, z - k["dock_depth"], heading, theta
 
+    def dock_plane_crossing(self, t: np.ndarray, X: np.ndarray) -> tuple[float, np.ndarray, bool]:
+        """Where a trajectory first crosses the dock plane, linearly interpolated between its samples, or
+        where it comes closest if it never does.
+
+        Parameters
+        ----------
+        t : numpy.ndarray, shape (M,)
+            Sample times [s].
+        X : numpy.ndarray, shape (M, nX)
+            Extended states at ``t``.
+
+        Returns
+        -------
+        time : float
+            Crossing (or closest) time [s].
+        state : numpy.ndarray, shape (nX,)
+            Extended state there.
+        reached : bool
+            The plane was crossed.
+        """
+        along = self.dock_frame(X)[0]
+        crossed = np.nonzero(along >= 0)[0]
+        if crossed.size and crossed[0] > 0:
+            i = crossed[0]
+            s = -along[i - 1] / (along[i] - along[i - 1])
+            return float(t[i - 1] + s * (t[i] - t[i - 1])), X[i - 1] + s * (X[i] - X[i - 1]), True
+        i = int(np.argmax(along))
+        return float(t[i]), X[i], False
+
     def initial_state(self) -> np.ndarray:
         """The scenario's initial reduced state ``x_r(0)``.
 

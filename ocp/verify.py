@@ -245,25 +245,15 @@ class DockingOutcome:
 
 
 def _outcome(problem, t, X, current, heading_limit) -> DockingOutcome:
-    along = problem.dock_frame(X)[0]
-    crossed = np.nonzero(along >= 0)[0]
-    if crossed.size and crossed[0] > 0:
-        i = crossed[0]
-        s = -along[i - 1] / (along[i] - along[i - 1])
-        Xc = X[i - 1] + s * (X[i] - X[i - 1])
-        tc = t[i - 1] + s * (t[i] - t[i - 1])
-        reached = True
-    else:
-        i = int(np.argmax(along))
-        Xc, tc, reached = X[i], t[i], False
-    _, lateral, vertical, heading, pitch = (float(v) for v in problem.dock_frame(Xc))
+    tc, Xc, reached = problem.dock_plane_crossing(t, X)
+    along, lateral, vertical, heading, pitch = (float(v) for v in problem.dock_frame(Xc))
     speed = float(problem.ground_speed_along(ca.DM(Xc), ca.DM(current)))
     term = problem.scenario.terminal
     captured = bool(reached and math.hypot(lateral, vertical) <= problem.scenario.funnel["mouth_radius"]
                     and abs(heading) <= heading_limit and speed <= term["speed_max"] + 0.05)
     return DockingOutcome(t=t, X=X, reached=reached, time=float(tc), lateral=lateral, vertical=vertical,
                           heading=heading, pitch=pitch, speed=speed, captured=captured,
-                          shortfall=0.0 if reached else float(-np.max(along)))
+                          shortfall=0.0 if reached else -along)
 
 
 def _clip_actuators(problem, X):
