@@ -267,6 +267,7 @@ class DockingProblem:
         self.constants = self._constants()
         self.stage, self.final = self._stage_functions()
         self._derivatives = None
+        self._interval_jacobians = None
         self._build()
         self._bounds()
 
@@ -593,6 +594,23 @@ class DockingProblem:
         Z = ca.reshape(w[:lay.N * lay.stage], lay.stage, lay.N)
         zN = w[lay.N * lay.stage:]
         return Z, ca.horzcat(Z[:lay.nX + 1, 1:], zN), zN
+
+    def interval_jacobians(self) -> ca.Function:
+        """The linearisation of :attr:`interval` over the horizon, built on first use and kept.
+
+        Returns
+        -------
+        casadi.Function
+            ``(X (nX, N), adot (na, N), h, c) -> (A (nX, N nX), B (nX, N na))``: ``A_k = dX_{k+1}/dX_k``
+            and ``B_k = dX_{k+1}/dadot_k`` side by side, for intervals of ``h`` [s] in the current ``c``.
+        """
+        if self._interval_jacobians is None:
+            dyn = self.dyn
+            X, adot, h, c = ca.SX.sym("X", dyn.nX), ca.SX.sym("adot", dyn.na), ca.SX.sym("h"), ca.SX.sym("c", dyn.nc)
+            F = self.interval(X, adot, h, c)
+            one = ca.Function("dock_AB", [X, adot, h, c], [ca.jacobian(F, X), ca.jacobian(F, adot)])
+            self._interval_jacobians = one.map(self.N)
+        return self._interval_jacobians
 
     def derivatives(self) -> dict[str, ca.Function]:
         """The NLP's derivative functions from compiled stage derivatives, built on first use and kept.

@@ -115,14 +115,14 @@ def tvlqr_gains(problem: DockingProblem, solution: Solution, Q: np.ndarray | Non
     Q = default_Q if Q is None else Q
     R = default_R if R is None else R
     Qf = 10 * Q if Qf is None else Qf
-    X, adot, c = ca.SX.sym("X", dyn.nX), ca.SX.sym("adot", dyn.na), ca.SX.sym("c", dyn.nc)
-    h = solution.T / problem.N
-    F = problem.interval(X, adot, h, c)
-    jac = ca.Function("dock_AB", [X, adot, c], [ca.jacobian(F, X), ca.jacobian(F, adot)])
+    A_all, B_all = problem.interval_jacobians()(solution.X[:-1].T, solution.adot.T, solution.T / problem.N,
+                                                solution.current)
+    A_all = np.array(A_all).reshape(dyn.nX, problem.N, dyn.nX)  # [:, k, :] is A_k
+    B_all = np.array(B_all).reshape(dyn.nX, problem.N, dyn.na)
     P = Qf
     gains = np.zeros((problem.N, dyn.na, dyn.nX))
     for k in reversed(range(problem.N)):
-        A, B = (np.array(m) for m in jac(solution.X[k], solution.adot[k], solution.current))
+        A, B = A_all[:, k, :], B_all[:, k, :]
         BtP = B.T @ P
         K = np.linalg.solve(R + BtP @ B, BtP @ A)
         P = Q + A.T @ P @ (A - B @ K)
