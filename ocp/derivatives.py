@@ -77,14 +77,15 @@ def stage_derivatives(stage: ca.Function, final: ca.Function) -> dict[str, ca.Fu
     }
 
 
-def compiled_stage_derivatives(problem: DockingProblem, compiled: bool = True) -> dict[str, ca.Function]:
-    """:func:`stage_derivatives` of ``problem``, compiled to C (cached by hash) unless ``compiled`` is False.
+def compiled_stage_derivatives(problem: DockingProblem) -> dict[str, ca.Function]:
+    """:func:`stage_derivatives` of ``problem``, compiled to C (cached by hash; the CasADi virtual machine
+    with a warning when there is no C compiler). Use :meth:`DockingProblem.stage_derivatives`, which
+    keeps them.
 
     Parameters
     ----------
     problem : ocp.problem.DockingProblem
-    compiled : bool
-        False keeps the SX functions (CasADi's virtual machine).
+        Supplies the stage and terminal functions.
 
     Returns
     -------
@@ -92,8 +93,6 @@ def compiled_stage_derivatives(problem: DockingProblem, compiled: bool = True) -
         Same keys as :func:`stage_derivatives`.
     """
     functions = stage_derivatives(problem.stage, problem.final)
-    if not compiled:
-        return functions
     loaded = compile_functions(list(functions.values()), FAST_BUILD_FLAGS,
                                description="compiling the docking stage derivatives (cached)")
     return dict(zip(functions, loaded, strict=True))
@@ -120,7 +119,8 @@ def nlp_derivatives(problem: DockingProblem, compiled: bool = True) -> dict[str,
         (grad_gamma_x, hess_gamma_x_x)`` (gradient of the Lagrangian, full Hessian). See
         :func:`solver_options`.
     """
-    return _assemble(problem, compiled_stage_derivatives(problem, compiled))
+    stages = problem.stage_derivatives() if compiled else stage_derivatives(problem.stage, problem.final)
+    return _assemble(problem, stages)
 
 
 def stage_jacobian_rows(problem: DockingProblem, J: ca.MX) -> list[ca.MX]:

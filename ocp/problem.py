@@ -58,7 +58,7 @@ import numpy as np
 
 import auvsym
 
-from .derivatives import nlp_derivatives
+from .derivatives import compiled_stage_derivatives, nlp_derivatives
 from .scenario import Scenario
 from .transcription import collocation_interval, extended_dynamics, shooting_interval
 
@@ -266,6 +266,7 @@ class DockingProblem:
                                   self.dyn.nX * self.degree if self.transcription == "collocation" else 0)
         self.constants = self._constants()
         self.stage, self.final = self._stage_functions()
+        self._stage_derivatives = None
         self._derivatives = None
         self._interval_jacobians = None
         self._build()
@@ -611,6 +612,19 @@ class DockingProblem:
             one = ca.Function("dock_AB", [X, adot, h, c], [ca.jacobian(F, X), ca.jacobian(F, adot)])
             self._interval_jacobians = one.map(self.N)
         return self._interval_jacobians
+
+    def stage_derivatives(self) -> dict[str, ca.Function]:
+        """The compiled stage derivatives (:func:`ocp.derivatives.compiled_stage_derivatives`), built on
+        first use and kept: the solvers and the real-time iteration share them.
+
+        Returns
+        -------
+        dict of casadi.Function
+            Keyed as :func:`ocp.derivatives.stage_derivatives`.
+        """
+        if self._stage_derivatives is None:
+            self._stage_derivatives = compiled_stage_derivatives(self)
+        return self._stage_derivatives
 
     def derivatives(self) -> dict[str, ca.Function]:
         """The NLP's derivative functions from compiled stage derivatives, built on first use and kept.
