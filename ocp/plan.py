@@ -4,9 +4,11 @@
    against the current, holding the axis across it) is named before anything is solved.
 2. The horizon sized by the approach: the autopilot guess's duration over :data:`INTERVAL` intervals,
    and never intervals longer than the RK4 integrates stably (``DockingProblem.max_interval``).
-3. Attempts, each from a fresh guess, until one converges: the keep-out funnel; one retry on more
-   intervals with a larger initial barrier parameter; the wall-only funnel (a close, fast start may
-   have to pass beside the funnel); last, the wall form solved by continuation in the current. The
+3. Attempts, each from a fresh guess, until one converges: the keep-out funnel (and, if it fails, the
+   point problem first, the hull shrunk to its CB and the corridor open, then the hull from its
+   optimum); one retry on more intervals with a larger initial barrier parameter; the wall-only funnel
+   (a close, fast start may have to pass beside the funnel; again with the point problem first); last,
+   the wall form solved by continuation in the current. The
    constraints hold at the nodes: a plan whose path between them (:func:`auvsym.ocp.verify.plan_path`)
    takes the hull through the wall is solved again on a finer grid.
 4. A wall-clock guard on every solver call (IPOPT's ``max_wall_time``; FATROP, which can run past its
@@ -139,15 +141,18 @@ def _binding(problem: DockingProblem, solution: Solution | None) -> str:
     return f"{solution.binding} (by {solution.binding_violation:.3g})"
 
 
-def _problem(scenario: Scenario, intervals: int | None = None, funnel: str = "keep-out") -> DockingProblem:
-    """The problem of ``scenario`` on ``intervals`` (default: the scenario's) with the ``funnel`` form, built
-    once per process (dicts are unhashable, hence the repr key)."""
+def _problem(scenario: Scenario, intervals: int | None = None, funnel: str = "keep-out",
+             point: bool = False) -> DockingProblem:
+    """The problem of ``scenario`` on ``intervals`` (default: the scenario's) with the ``funnel`` form (the
+    point problem with ``point``), built once per process (dicts are unhashable, hence the repr key)."""
     intervals = intervals or scenario.discretisation["intervals"]
-    key = (repr(sorted(vars(scenario).items())), intervals, funnel)
+    key = (repr(sorted(vars(scenario).items())), intervals, funnel, point)
     if key not in _CACHE:
-        if not any(k[0] == key[0] for k in _CACHE if len(k) == 3):
+        if not any(k[0] == key[0] for k in _CACHE if len(k) == 4):
             _CACHE.clear()
-        _CACHE[key] = DockingProblem(scenario, intervals=intervals, funnel=funnel)
+        same = [v for k, v in _CACHE.items() if len(k) == 4 and k[:3] == key[:3]]
+        model = same[0].model if same else None
+        _CACHE[key] = DockingProblem(scenario, intervals=intervals, funnel=funnel, point=point, model=model)
     return _CACHE[key]
 
 
@@ -285,6 +290,13 @@ def plan(scenario: Scenario, x0: np.ndarray | None = None, current: np.ndarray |
         problem = _problem(scenario, n, funnel)
         guess = autopilot_guess(problem, x0, current, run if funnel == "keep-out" else None)
         solution = _attempt(problem, solver, retry, guard, guess, x0, current, label, attempts)
+        if (solution is None or not solution.success) and not retry:
+            # the point problem first (the hull shrunk to its CB, the corridor open), then the hull from it
+            point = _attempt(_problem(scenario, n, funnel, point=True), solver, retry, guard, guess, x0, current,
+                             f"{label}, the point problem first", attempts)
+            if point is not None and point.success:
+                solution = _attempt(problem, solver, retry, guard, point.w, x0, current,
+                                    f"{label}, from the point problem's optimum", attempts)
         if solution is not None and solution.success:
             problem, solution = _refined(scenario, problem, solution, solver, guard, x0, current, attempts)
             return Plan(problem, solution, "solved", [], attempts)

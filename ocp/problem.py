@@ -73,6 +73,7 @@ _EPS_RPM = 10.0
 #: Weights of the squared violations of a soft problem (``DockingProblem(..., soft=True)``): hull
 #: constraints [1/m^2 keep-out, 1/m^4 wall], corridor [1/rad^4, s^4/m^4], terminal (relative to each tolerance)
 SOFT_WEIGHTS = {"hull": 1e4, "corridor": 1e6, "terminal": 1e2}
+_POINT_RADIUS = 0.01  # m: the point problem's hull radius (not 0: the funnel's inner offset is then smooth)
 _VELOCITY_BOUNDS = {"u": (-1.0, 3.0), "v": (-2.0, 2.0), "w": (-2.0, 2.0), "q": (-1.0, 1.0), "r": (-1.0, 1.0)}
 
 
@@ -99,6 +100,10 @@ class DockingProblem:
         become penalties in the cost (:data:`SOFT_WEIGHTS`, squared violations) instead of bounds, so a
         start the plan cannot keep them from (an estimate error, a disturbance) still has a solution;
         the dynamics, the dock plane and the actuator limits stay hard.
+    point : bool
+        The point problem, a first step for the robust path (:mod:`auvsym.ocp.plan`): the hull shrunk to
+        its CB (the stations at 0, a 1 cm radius) and the corridor open (1 rad, 2 m/s). The same stage
+        functions (only their numbers differ), so the same compiled derivatives.
 
     Attributes
     ----------
@@ -157,11 +162,12 @@ class DockingProblem:
 
     def __init__(self, scenario: Scenario, vehicle: auvsym.Vehicle | None = None, transcription: str | None = None,
                  intervals: int | None = None, funnel: str = "keep-out", model: auvsym.Model | None = None,
-                 soft: bool = False):
+                 soft: bool = False, point: bool = False):
         if funnel not in FUNNEL_CONSTRAINTS:
             raise ValueError(f"funnel must be one of {', '.join(FUNNEL_CONSTRAINTS)}, not {funnel!r}")
         self.funnel = funnel
         self.soft = bool(soft)
+        self.point = bool(point)
         self.scenario = scenario
         if model is not None:
             if model.dof != scenario.dof or model.options.roll != "locked" or not model.current_names:
@@ -449,7 +455,12 @@ class DockingProblem:
         weights = {"time": (obj["time"], 0.0, 0.0), "energy": (0.0, obj["energy"] or 1.0, 0.0),
                    "smoothness": (0.0, 0.0, obj["smoothness"] or 1.0),
                    "weighted": (obj["time"], obj["energy"], obj["smoothness"])}[obj["kind"]]
-        return {**self.geometry.constants(), "inv_N": 1.0 / self.N,
+        geometry = self.geometry.constants()
+        if self.point:
+            geometry.update(stations=0 * geometry["stations"], hull_radius=_POINT_RADIUS, heading_dock=1.0,
+                            heading_mouth=1.0, pitch_dock=1.0, pitch_mouth=1.0, lateral_speed_dock=2.0,
+                            lateral_speed_mouth=2.0)
+        return {**geometry, "inv_N": 1.0 / self.N,
                 "w_time": weights[0], "w_energy": weights[1], "w_smooth": weights[2] + _REGULARISATION,
                 "w_centring": obj["centring"], "inv_lateral_tol": 1 / term["lateral_tol"],
                 "inv_vertical_tol": 1 / term["vertical_tol"], "inv_heading_tol": 1 / term["heading_tol"],

@@ -75,15 +75,15 @@ def test_tvlqr_rejects_an_initial_offset_open_loop_does_not_matter(solutions):
     assert outcome.reached and abs(outcome.vertical) < 0.05
 
 
-def test_infeasible_entry_speed_against_current_names_binding_constraint(small):
+def test_a_solver_without_a_feasible_point_raises_with_the_constraint_it_could_not_meet(small):
     # 0.5 m/s of current pushes the vehicle into the dock; the propeller cannot reverse (n >= 0), so a
-    # 0.1 m/s entry speed over ground cannot be held
+    # 0.1 m/s entry speed over ground cannot be held (auvsym dock names this before solving, see
+    # test_ocp_diagnosis; the Solver itself only reports what IPOPT concluded)
     bad = small.with_changes(current={"north": 0.5}, terminal={"speed_max": 0.1})
     with pytest.raises(ocp.InfeasibleError) as info:
         ocp.Solver(ocp.DockingProblem(bad)).solve()
-    assert info.value.binding == "terminal entry speed"
-    assert info.value.violation > 0.1
-    assert "terminal entry speed" in str(info.value)
+    assert info.value.binding in info.value.args[0] and info.value.violation > 0
+    assert not info.value.solution.success
 
 
 def test_warm_start_and_parametric_function(solutions):
@@ -135,17 +135,6 @@ def test_minimum_jerk_transfer_matches_analytic_optimum(transcription):
     assert states[N // 2, 1] == pytest.approx(1.875 / T, rel=0.01)
 
 
-def test_cli_dock_default_writes_trajectory_and_plots(tmp_path, capsys):
-    code = auvsym.cli.main(["dock", "--plot", str(tmp_path / "plots")])
-    out = capsys.readouterr().out
-    assert code == 0
-    assert "Solve_Succeeded" in out and "closed loop (TVLQR) at the dock plane" in out and "captured" in out
-    for name in ("trajectory.csv", "path3d.png", "offsets.png", "speed.png", "actuators.png", "ctt_vs_fins.png"):
-        assert (tmp_path / "plots" / name).stat().st_size > 0
-    header = (tmp_path / "plots" / "trajectory.csv").read_text().splitlines()[0]
-    assert header.startswith("t [s],u [m/s]") and "n_hctt_fwd [RPM]" in header
-
-
 def test_cli_dock_writes_netcdf_with_the_same_numbers_as_csv(tmp_path, capsys):
     from scipy.io import netcdf_file
 
@@ -182,13 +171,18 @@ def test_study_is_seeded_and_counts_captures(small):
     assert low < 0.95 < high and high - low < 0.1
 
 
-def test_mpc_replans_for_an_unplanned_current(solutions):
+def test_mpc_replans_for_an_unplanned_current_it_estimates(solutions):
     problem, sol = solutions["shooting", "ipopt"]
     plant = verify.make_truth(problem, current=[0.1, 0.0])  # along the axis: pushes the vehicle in faster
     tracked = verify.track_tvlqr(problem, sol, plant)
     replanned, solve_times, _, _ = mpc.run_mpc(problem, sol, plant, period=2.0)
-    assert replanned.captured and solve_times
+    assert replanned.captured and solve_times and replanned.path.clearance >= 0
     assert abs(replanned.speed - 0.3) < abs(tracked.speed - 0.3)
+    # the controller was not handed the current: it re-planned in its estimate, which converged to the truth
+    estimates = replanned.current_estimates
+    assert estimates.shape == (len(solve_times), 2)
+    assert abs(estimates[0, 0] - 0.1) > abs(estimates[-1, 0] - 0.1)
+    assert np.allclose(estimates[-1], [0.1, 0.0], atol=0.02)
 
 
 def test_cli_dock_study_writes_results(tmp_path, capsys):

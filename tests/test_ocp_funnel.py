@@ -14,18 +14,23 @@ def scenario():
     return ocp.load_scenario("default")
 
 
-def test_clearances_by_hand(scenario):
+def test_the_two_forms_inside_and_beside_the_funnel(scenario):
     keep_out = ocp.DockingProblem(scenario, intervals=10)
     wall = ocp.DockingProblem(scenario, intervals=10, funnel="wall")
-    fun = scenario.funnel
+    fun, g = scenario.funnel, keep_out.geometry
     radius = fun["mouth_radius"] + 5.0 * math.tan(fun["half_angle"])  # 5 m before the dock plane
-    # inside the cone: both allow; beside the funnel, well clear of the wall: only the wall form allows
-    cases = ((0.5 * radius, (True, True)), (radius + 3.0, (False, True)), (radius + 0.3, (False, False)))
+    offset = (g.radius + g.margin) / math.cos(fun["half_angle"])  # the hull's radius, radially
+    # inside the cone: both allow; beside the funnel, clear of the wall: only the wall form allows; in the
+    # wall's band (or closer to it than the hull's radius): neither
+    cases = ((0.5 * radius, (True, True)), (radius + 3.0, (False, True)), (radius + 0.3, (False, False)),
+             (radius - 0.5 * offset, (False, False)))
     for lateral, allowed in cases:
         got = tuple(bool(p.funnel_clearance(-5.0, lateral, 0.0) >= 0) for p in (keep_out, wall))
         assert got == allowed, lateral
-    gap = math.sqrt((radius + 0.3) ** 2 + 1e-6) - radius
-    assert wall.funnel_clearance(-5.0, radius + 0.3, 0.0) == pytest.approx(gap * (gap - 1.0), rel=1e-9)
+    # the wall form's value by hand: (r - f_in)(r - f_out) with f_in = R - rho', f_out = R + 1 m + rho'
+    r = math.sqrt((radius + 0.3) ** 2 + 1e-6)
+    expected = (r - (radius - offset)) * (r - (radius + 1.0 + offset))
+    assert wall.funnel_clearance(-5.0, radius + 0.3, 0.0) == pytest.approx(expected, rel=1e-9)
     # the wall ends with the funnel: a point in the band's continuation 1 m beyond the funnel is allowed
     beyond = fun["mouth_radius"] + (fun["length"] + 1.0) * math.tan(fun["half_angle"]) + 0.5
     assert wall.funnel_clearance(-(fun["length"] + 1.0), beyond, 0.0) > 0
@@ -53,17 +58,39 @@ def test_a_close_fast_start_beside_the_funnel_needs_the_wall_form(scenario):
     assert abs(lateral[-1]) <= scenario.terminal["lateral_tol"] + 1e-6
 
 
-def test_continuation_in_the_current_solves_what_a_direct_solve_cannot(scenario):
-    """D5 seed-0 case 193: 20.5 m out at a 52 deg bearing, 1.94 m/s, a 0.2 m/s current across the axis."""
+def test_continuation_in_the_current(scenario):
+    """D5 seed-0 case 193: 20.5 m out at a 52 deg bearing, 1.94 m/s. Its 0.2 m/s current across the axis is
+    beyond what the tunnel thrusters can hold at the dock (refused before solving); a quarter of it is
+    solved by continuation from still water."""
+    from auvsym.ocp.feasibility import physical_limits
     from auvsym.ocp.study import case_conditions, sample_cases, solve_by_current_continuation
 
     problem = ocp.DockingProblem(scenario, intervals=75, funnel="wall")
-    solver = ocp.Solver(problem)
     x0, current = case_conditions(problem, sample_cases(scenario, 200, 0)[193])
     assert np.linalg.norm(current) == pytest.approx(0.2)
-    direct = solver.solve(x0=x0, current=current, check=False)
-    solution, spent = solve_by_current_continuation(solver, x0, current)
-    assert not direct.success and solution.success
-    assert np.allclose(solution.current, current) and spent > 0
+    assert "too strong to hold the vehicle on the axis" in physical_limits(problem, current)[0]
+    solution, spent = solve_by_current_continuation(ocp.Solver(problem), x0, 0.25 * current)
+    assert solution.success and np.allclose(solution.current, 0.25 * current) and spent > 0
     along, lateral, vertical, _, _ = problem.dock_frame(solution.X)
     assert along[-1] == pytest.approx(0.0, abs=1e-6) and solution.max_violation < 1e-6
+
+
+@pytest.mark.slow
+def test_a_tube_keeps_the_whole_hull_inside_it():
+    """Issue 13: with half_angle_deg = 0 (a 0.25 m tube) the plan ran 0.8-1.1 m off the axis inside the tube."""
+    from auvsym.ocp.verify import plan_report
+
+    tube = ocp.load_scenario("vertical_plane").with_changes(funnel={"half_angle": 0.0, "length": 6.0})
+    problem = ocp.DockingProblem(tube)
+    solution = ocp.Solver(problem).solve()
+    report = plan_report(problem, solution)
+    assert report.clearance >= 0  # the whole path, between the nodes too
+    along, _, vertical, _, pitch = problem.dock_frame(solution.X)
+    g = problem.geometry
+    inside = -along <= tube.funnel["length"]
+    # every hull point of every node inside the tube's length, by hand: |vertical - s sin(theta)| <= r_m - rho
+    for s in g.stations:
+        depth = vertical - s * np.sin(pitch)
+        d = -(along + s * np.cos(pitch))
+        within = inside & (d <= tube.funnel["length"])
+        assert np.all(np.abs(depth[within]) <= tube.funnel["mouth_radius"] - g.radius + 1e-6)
