@@ -17,7 +17,8 @@ if TYPE_CHECKING:  # type hints only: plotting needs no solver
     from .study import StudyResult
     from .verify import DockingOutcome
 
-__all__ = ["trajectory_table", "write_trajectory", "write_plots", "write_capture_map"]
+__all__ = ["trajectory_table", "write_trajectory", "write_plots", "write_capture_map", "funnel_figure",
+           "alignment_figure"]
 
 
 def trajectory_table(problem: DockingProblem, solution: Solution) -> tuple[list[str], np.ndarray]:
@@ -150,6 +151,87 @@ def _funnel_section(problem: DockingProblem, ax, view: str, paths: list, instant
     ax.grid(True, linewidth=0.3)
 
 
+def funnel_figure(problem: DockingProblem, paths: list, instants: np.ndarray | None = None):
+    """The funnel from above and from the side with the dock, the CB paths and the hull's outline.
+
+    Parameters
+    ----------
+    problem : DockingProblem
+    paths : list of tuple
+        ``(t [s] (M,), X (M, nX) extended states, matplotlib style, label)``; the hull is drawn on the first.
+    instants : numpy.ndarray, optional
+        Times [s] of the hull outlines (default: six from where the first path comes within 1.2 funnel
+        lengths of the dock plane to its end).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    sc = problem.scenario
+    if instants is None:
+        t, X = paths[0][0], paths[0][1]
+        near = np.nonzero(-problem.dock_frame(X)[0] <= 1.2 * sc.funnel["length"])[0]
+        instants = np.linspace(t[near[0]] if near.size else t[0], t[-1], 6)
+    fig, axes = plt.subplots(2, 1, figsize=(10, 8), sharex=True)
+    for ax, view in zip(axes, ("top", "side"), strict=True):
+        _funnel_section(problem, ax, view, paths, instants)
+    axes[0].set_title(f"{sc.name}: the hull at {len(instants)} instants in the funnel (top and side views)")
+    axes[1].set_xlabel("along the dock axis [m] (dock plane at 0)")
+    axes[0].legend(fontsize=8, loc="upper left")
+    return fig
+
+
+def alignment_figure(problem: DockingProblem, paths: list):
+    """Lateral and vertical offsets (with the wall's inner offset by the hull's radius), heading error,
+    pitch and lateral speed (with the alignment corridor) against the distance to the dock plane.
+
+    Parameters
+    ----------
+    problem : DockingProblem
+    paths : list of tuple
+        ``(t [s] (M,), X (M, nX) extended states, matplotlib style, label)``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    sc, geometry = problem.scenario, problem.geometry
+    fun = sc.funnel
+    fig, axes = plt.subplots(5 if sc.dof == 6 else 2, 1, figsize=(8, 11 if sc.dof == 6 else 5), sharex=True)
+
+    dist = np.linspace(0, 1.3 * fun["length"], 200)
+    inner = geometry.inner_radius(dist, geometry.radius)
+    bounds = dict(zip(("heading", "pitch", "lateral_speed") if sc.dof == 6 else ("pitch",),
+                      geometry.corridor_bounds(dist), strict=True))
+    within = dist <= fun["length"]
+    rows = [("vertical", 2, "vertical offset (down) [m]", None, inner, 1.0)]
+    if sc.dof == 6:
+        rows.insert(0, ("lateral", 1, "lateral offset [m]", None, inner, 1.0))
+        rows.append(("heading", 3, "heading error [deg]", None, bounds["heading"], 180 / math.pi))
+    rows.append(("pitch", 4, "pitch [deg]", None, bounds["pitch"], 180 / math.pi))
+    if sc.dof == 6:
+        rows.append(("lateral speed", None, "lateral speed [m/s]", problem.lateral_speed, bounds["lateral_speed"], 1.0))
+    for ax, (name, column, label, function, bound, factor) in zip(axes, rows, strict=True):
+        for _t, X, style, path_label in paths:
+            frame = problem.dock_frame(X)
+            value = function(X) if function is not None else frame[column]
+            ax.plot(-frame[0], factor * value, style, label=path_label)
+        corridor = "wall offset by the hull's radius" if name in ("lateral", "vertical") else "alignment corridor"
+        ax.plot(dist[within], factor * bound[within], "k:", dist[within], -factor * bound[within], "k:")
+        ax.plot([], [], "k:", label=corridor)
+        ax.set_ylabel(label)
+        ax.grid(True)
+        ax.legend(fontsize=7, loc="upper left")
+    axes[-1].set_xlabel("distance to the dock plane [m]")
+    axes[-1].set_xlim(1.3 * fun["length"], -0.5)
+    axes[0].set_title(f"{sc.name}: alignment in the funnel")
+    return fig
+
+
 def write_plots(folder: str | Path, problem: DockingProblem, solution: Solution,
                 closed_loop: DockingOutcome | None = None) -> list[Path]:
     """Write the figures into ``folder``.
@@ -185,9 +267,8 @@ def write_plots(folder: str | Path, problem: DockingProblem, solution: Solution,
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    sc, dyn, geometry = problem.scenario, problem.dyn, problem.geometry
+    sc, dyn = problem.scenario, problem.dyn
     t_plan, X_plan = plan_path(problem, solution)
-    along, lateral, vertical, heading, pitch = problem.dock_frame(X_plan)
     paths = [(t_plan, X_plan, "b-", "plan")]
     if closed_loop is not None:
         paths.append((closed_loop.t, closed_loop.X, "r--", "closed loop (TVLQR)"))
@@ -215,52 +296,14 @@ def write_plots(folder: str | Path, problem: DockingProblem, solution: Solution,
     _save(fig, written[-1])
     plt.close(fig)
 
-    # the funnel from above and from the side, with the hull at instants inside it
-    inside = np.nonzero(-along <= 1.2 * fun["length"])[0]
-    first = t_plan[inside[0]] if inside.size else 0.0
-    instants = np.linspace(first, solution.T, 6)
-    fig, axes = plt.subplots(2, 1, figsize=(10, 8), sharex=True)
-    for ax, view in zip(axes, ("top", "side"), strict=True):
-        _funnel_section(problem, ax, view, paths, instants)
-    axes[0].set_title(f"{sc.name}: the hull at {len(instants)} instants in the funnel (top and side views)")
-    axes[1].set_xlabel("along the dock axis [m] (dock plane at 0)")
-    axes[0].legend(fontsize=8, loc="upper left")
+    fig = funnel_figure(problem, paths)
     written.append(folder / "funnel.png")
     _save(fig, written[-1])
     plt.close(fig)
-
-    # alignment against the distance to the dock plane, with the wall's offset and the corridor
-    fig, axes = plt.subplots(5 if sc.dof == 6 else 2, 1, figsize=(8, 11 if sc.dof == 6 else 5), sharex=True)
-    dist = np.linspace(0, 1.3 * fun["length"], 200)
-    inner = geometry.inner_radius(dist, geometry.radius)
-    bounds = dict(zip(("heading", "pitch", "lateral_speed") if sc.dof == 6 else ("pitch",),
-                      geometry.corridor_bounds(dist), strict=True))
-    within = dist <= fun["length"]
-    rows = [("vertical", 2, "vertical offset (down) [m]", None, inner, 1.0)]
-    if sc.dof == 6:
-        rows.insert(0, ("lateral", 1, "lateral offset [m]", None, inner, 1.0))
-        rows.append(("heading", 3, "heading error [deg]", None, bounds["heading"], 180 / math.pi))
-    rows.append(("pitch", 4, "pitch [deg]", None, bounds["pitch"], 180 / math.pi))
-    if sc.dof == 6:
-        rows.append(("lateral speed", None, "lateral speed [m/s]", problem.lateral_speed, bounds["lateral_speed"], 1.0))
-    for ax, (name, column, label, function, bound, factor) in zip(axes, rows, strict=True):
-        for _t, X, style, path_label in paths:
-            frame = problem.dock_frame(X)
-            value = function(X) if function is not None else frame[column]
-            ax.plot(-frame[0], factor * value, style, label=path_label)
-        corridor = "wall offset by the hull's radius" if name in ("lateral", "vertical") else "alignment corridor"
-        ax.plot(dist[within], factor * bound[within], "k:", dist[within], -factor * bound[within], "k:")
-        ax.plot([], [], "k:", label=corridor)
-        ax.set_ylabel(label)
-        ax.grid(True)
-        ax.legend(fontsize=7, loc="upper left")
-    axes[-1].set_xlabel("distance to the dock plane [m]")
-    axes[-1].set_xlim(1.3 * fun["length"], -0.5)
-    axes[0].set_title(f"{sc.name}: alignment in the funnel (plan and closed loop)")
+    fig = alignment_figure(problem, paths)
     written.append(folder / "alignment.png")
     _save(fig, written[-1])
     plt.close(fig)
-
     # speed
     fig, ax = plt.subplots(figsize=(8, 4))
     for name in ("u", "v", "w"):
