@@ -46,13 +46,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
 from .scenario import Scenario, ScenarioError
 
-__all__ = ["DockGeometry", "PathReport", "WALL_THICKNESS", "CORRIDOR_PLAN_SHARE"]
+if TYPE_CHECKING:
+    from auvsym.vehicle import Vehicle
+
+__all__ = ["DockGeometry", "PathReport", "WALL_THICKNESS", "CORRIDOR_PLAN_SHARE", "Value"]
+
+#: A number, an array or a CasADi expression: the geometry's functions work on all of them.
+Value = ca.SX | ca.MX | ca.DM | float | np.ndarray
 
 #: m: the funnel wall and the clearance kept beyond it, when the vehicle passes beside the funnel
 WALL_THICKNESS = 1.0
@@ -154,7 +161,7 @@ class DockGeometry:
         ``hull.cb_from_bow`` is not inside the hull.
     """
 
-    def __init__(self, scenario: Scenario, vehicle):
+    def __init__(self, scenario: Scenario, vehicle: Vehicle):
         self.scenario = scenario
         self.dof = scenario.dof
         hull = scenario.hull
@@ -204,7 +211,8 @@ class DockGeometry:
         return self._numbers
 
     # ------------------------------------------------------------------ frames
-    def dock_frame(self, x, y, z, theta, psi, constants: dict | None = None) -> tuple:
+    def dock_frame(self, x: Value, y: Value | None, z: Value, theta: Value, psi: Value | None,
+                   constants: dict | None = None) -> tuple:
         """Dock-frame coordinates of a CB position and attitude.
 
         Parameters
@@ -231,7 +239,8 @@ class DockGeometry:
             along, lateral, heading = x - k["dock_x"], 0 * x, 0 * x
         return along, lateral, z - k["dock_depth"], heading, theta
 
-    def hull_points(self, along, lateral, vertical, heading, pitch, constants: dict | None = None) -> list[tuple]:
+    def hull_points(self, along: Value, lateral: Value, vertical: Value, heading: Value, pitch: Value,
+                    constants: dict | None = None) -> list[tuple]:
         """Dock-frame positions of the hull points of a CB pose.
 
         The body ``x`` axis in the dock frame, roll locked: ``(cos h cos theta, sin h cos theta, -sin theta)``
@@ -257,7 +266,7 @@ class DockGeometry:
                 for i in range(self.stations.size)]
 
     # ------------------------------------------------------------------ the planner's constraints
-    def inner_radius(self, d, rho, constants: dict | None = None):
+    def inner_radius(self, d: Value, rho: Value, constants: dict | None = None) -> Value:
         """``f_in(d)``: the largest distance [m] from the axis of a hull point of radius ``rho`` at ``d``
         that keeps it clear of the inside of the wall (module docstring; exact, C1).
 
@@ -280,8 +289,8 @@ class DockGeometry:
         dd = fmin(fmax(d, 0), s)
         return k["mouth_radius"] - sqrt(rho * rho - dd * dd) + k["tan_alpha"] * fmax(d - s, 0)
 
-    def funnel_clearance(self, along, lateral, vertical, form: str = "keep-out", rho=None,
-                         constants: dict | None = None):
+    def funnel_clearance(self, along: Value, lateral: Value, vertical: Value, form: str = "keep-out",
+                         rho: Value | None = None, constants: dict | None = None) -> Value:
         """The planner's funnel constraint of ``form`` at a point: ``>= 0`` where allowed.
 
         Parameters
@@ -311,7 +320,8 @@ class DockGeometry:
         outer = k["mouth_radius"] + k["tan_alpha"] * d + WALL_THICKNESS + rho / k["cos_alpha"]
         return (r - inner) * (r - outer) + _WALL_END_WEIGHT * beyond ** 2
 
-    def corridor(self, along, heading, pitch, lateral_speed, constants: dict | None = None) -> list:
+    def corridor(self, along: Value, heading: Value, pitch: Value, lateral_speed: Value,
+                 constants: dict | None = None) -> list:
         """The alignment corridor's constraints at a CB pose: ``(0.97 bound(d))^2 - e^2 >= 0`` each (the
         planner keeps :data:`CORRIDOR_PLAN_SHARE` of each bound, a margin for the path between the nodes).
 
@@ -333,7 +343,7 @@ class DockGeometry:
         return [(CORRIDOR_PLAN_SHARE * b) ** 2 - e * e for b, e in zip(self.corridor_bounds(-along, constants),
                                               self._corridor_values(heading, pitch, lateral_speed), strict=True)]
 
-    def corridor_bounds(self, d, constants: dict | None = None) -> list:
+    def corridor_bounds(self, d: Value, constants: dict | None = None) -> list:
         """The corridor's bounds at the distance ``d`` [m] to the dock plane.
 
         Parameters
@@ -394,8 +404,8 @@ class DockGeometry:
             best = np.minimum(best, np.where(inside, -dist, dist))
         return best - rho
 
-    def hull_clearance(self, along, lateral, vertical, heading, pitch,
-                       stations: np.ndarray | None = None) -> np.ndarray:
+    def hull_clearance(self, along: np.ndarray, lateral: np.ndarray, vertical: np.ndarray, heading: np.ndarray,
+                       pitch: np.ndarray, stations: np.ndarray | None = None) -> np.ndarray:
         """Exact hull clearance [m] of CB poses (:meth:`point_clearance` of every hull point).
 
         Parameters

@@ -12,6 +12,8 @@ import numpy as np
 from auvsym.io import atomic_write_bytes, atomic_write_netcdf, atomic_write_text
 
 if TYPE_CHECKING:  # type hints only: plotting needs no solver
+    from matplotlib.figure import Figure
+
     from .problem import DockingProblem
     from .solve import Solution
     from .study import StudyResult
@@ -151,7 +153,7 @@ def _funnel_section(problem: DockingProblem, ax, view: str, paths: list, instant
     ax.grid(True, linewidth=0.3)
 
 
-def funnel_figure(problem: DockingProblem, paths: list, instants: np.ndarray | None = None):
+def funnel_figure(problem: DockingProblem, paths: list, instants: np.ndarray | None = None) -> Figure:
     """The funnel from above and from the side with the dock, the CB paths and the hull's outline.
 
     Parameters
@@ -183,7 +185,7 @@ def funnel_figure(problem: DockingProblem, paths: list, instants: np.ndarray | N
     return fig
 
 
-def alignment_figure(problem: DockingProblem, paths: list):
+def alignment_figure(problem: DockingProblem, paths: list) -> Figure:
     """Lateral and vertical offsets (with the wall's inner offset by the hull's radius), heading error,
     pitch and lateral speed (with the alignment corridor) against the distance to the dock plane.
 

@@ -260,7 +260,7 @@ class DockingProblem:
         y, psi = (get("y"), get("psi")) if six else (None, None)
         return self.geometry.dock_frame(get("x"), y, get("z"), get("theta"), psi, k)
 
-    def lateral_speed(self, X: ca.SX | ca.MX | np.ndarray, constants: dict | None = None):
+    def lateral_speed(self, X: ca.SX | ca.MX | np.ndarray, constants: dict | None = None) -> ca.SX | ca.MX | np.ndarray:
         """The CB's lateral ground speed (across the dock axis, to starboard) of extended states.
 
         Parameters

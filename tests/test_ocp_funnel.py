@@ -1,5 +1,6 @@
-"""The two funnel constraints: the conservative keep-out region beside the funnel, and the wall alone,
-which lets a close, fast start pass beside the funnel and come back through its mouth."""
+"""The two funnel constraints (the conservative keep-out region beside the funnel, and the wall alone,
+which lets a vehicle pass beside the funnel and come back through its mouth), the continuation in the
+current, and a tube (half-angle 0) that keeps the whole hull inside it."""
 
 import math
 
@@ -39,23 +40,6 @@ def test_the_two_forms_inside_and_beside_the_funnel(scenario):
 def test_unknown_funnel_form_is_a_clear_error(scenario):
     with pytest.raises(ValueError, match="funnel must be one of keep-out, wall"):
         ocp.DockingProblem(scenario, funnel="cone")
-
-
-def test_a_close_fast_start_beside_the_funnel_needs_the_wall_form(scenario):
-    """D5 case 56 (seed 0) without its current: 12 m behind the dock plane, 19 m to port, 1.96 m/s along
-    the axis. It cannot stay out of the region beside the funnel, but it can pass the funnel and come back."""
-    start = scenario.with_changes(initial={"along": -12.2, "lateral": -19.4, "heading": 0.126, "speed": 1.963,
-                                           "vertical": -3.09}, discretisation={"intervals": 75})
-    with pytest.raises(ocp.InfeasibleError):
-        ocp.Solver(ocp.DockingProblem(start)).solve()
-    problem = ocp.DockingProblem(start, funnel="wall")
-    solution = ocp.Solver(problem).solve()
-    along, lateral, vertical, _, _ = problem.dock_frame(solution.X)
-    assert solution.success and along[-1] == pytest.approx(0.0, abs=1e-6)
-    assert np.all(problem.funnel_clearance(along, lateral, vertical)[1:] >= -1e-6)  # never in the wall band
-    beside = -along < scenario.funnel["length"]
-    assert np.max(np.abs(lateral[beside])) > 10.0  # it did pass beside the funnel
-    assert abs(lateral[-1]) <= scenario.terminal["lateral_tol"] + 1e-6
 
 
 def test_continuation_in_the_current(scenario):

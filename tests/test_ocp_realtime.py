@@ -74,13 +74,13 @@ def test_collocation_is_refused_with_a_reason():
 
 
 def test_the_real_time_mpc_may_replan_on_a_coarser_grid_than_the_plan(planned):
-    problem, solution, _ = planned  # N = 20
-    coarse = ocp.DockingProblem(problem.scenario, intervals=12)
+    problem, solution, _ = planned  # N = 30
+    coarse = ocp.DockingProblem(problem.scenario, intervals=20)
     plant = verify.make_truth(problem, current=np.array([0.0, 0.05]))
     outcome, times, _, resolved = mpc.run_mpc(problem, solution, plant, period=2.0, real_time=True,
                                                  mpc_problem=coarse)
     assert outcome.reached and outcome.captured and abs(outcome.vertical) < 0.02
     assert sum(resolved) <= len(resolved) // 4
-    moved = ocp.DockingProblem(problem.scenario.with_changes(dock={"depth": 12.0}), intervals=12)
+    moved = ocp.DockingProblem(problem.scenario.with_changes(dock={"depth": 12.0}), intervals=20)
     with pytest.raises(ValueError, match="same vehicle model and dock"):
         mpc.run_mpc(problem, solution, plant, real_time=True, mpc_problem=moved)
