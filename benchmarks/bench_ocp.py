@@ -1,19 +1,21 @@
-"""Docking OCP benchmarks (D1-D5): cold and warm solve times, iterations, closed-loop errors,
-the Hessian choice, the real-time MPC and the seeded Monte-Carlo capture study.
+"""Docking OCP benchmarks (D1-D5): cold and warm solve times, iterations, closed-loop errors, the Hessian
+choice, the real-time MPC and the seeded Monte-Carlo capture study.
 
-Each problem is solved by the tuned path (autopilot guess, IPOPT/FATROP options of ocp.solve, IPOPT
-with the compiled stage derivatives of ocp.derivatives), by the same solve with CasADi differentiating
-the whole NLP in its virtual machine, and by a baseline measured in the same run (IPOPT with default
-options and CasADi's derivatives, from a straight-line guess); times are printed with their ratios.
-The first run of a model structure compiles its stage derivatives (~20-40 s, cached); build times
-exclude it. "D3" flies the D2 (N = 50) optimum through cross-currents the plan did not know: TVLQR
-only, a receding-horizon MPC that re-solves with IPOPT, and the real-time iteration (ocp.realtime: one
-HPIPM QP per sample, an IPOPT re-solve when it fails). "H" compares IPOPT's exact Hessian with its
-limited-memory (L-BFGS) approximation on D2 in the same run. "D5" runs the seeded study (``D5_RUNS``
-runs, default 40, on ``D5_WORKERS`` processes, default 2) and writes ``dock_study_bench.csv`` and its
-capture map. "S10" runs the ten perturbed scenarios of ``benchmarks/dock_scenarios`` (issue 20) through
-``auvsym dock`` and prints each one's verdict, clearance and wall time against its solver guard. Run:
-``PYTHONPATH=. python benchmarks/bench_ocp.py [D1 D2 H D5 S10 ...]``.
+Each problem is solved by the tuned path (autopilot guess, IPOPT/FATROP options of ocp.solve, IPOPT with
+the compiled stage derivatives of ocp.derivatives), by the same solve with CasADi differentiating the
+whole NLP in its virtual machine, and by a baseline measured in the same run (IPOPT with default options
+and CasADi's derivatives, from a straight-line guess); times are printed with their ratios. The first
+run of a model structure compiles its stage derivatives (~20-40 s, cached); build times exclude it. "D3"
+flies the D2 (N = 50) optimum through cross-currents the plan did not know: TVLQR only, a receding-
+horizon MPC that re-solves with IPOPT, and the real-time iteration (ocp.realtime: one HPIPM QP per
+sample, a soft-constrained IPOPT re-solve when it fails), both re-planning in the current they estimate
+from the measured motion (ocp.estimation), with the hull rule for capture. "H" compares IPOPT's exact
+Hessian with its limited-memory (L-BFGS) approximation on D2 in the same run. "D5" runs the seeded study
+(``D5_RUNS`` runs, default 40, on ``D5_WORKERS`` processes, default 2) and writes
+``dock_study_bench.csv`` and its capture map. "S10" runs the ten perturbed scenarios of
+``benchmarks/dock_scenarios`` (issue 20) through ``auvsym dock`` and prints each one's verdict,
+clearance and wall time against its solver guard. Run: ``PYTHONPATH=. python benchmarks/bench_ocp.py [D1
+D2 H D5 S10 ...]``.
 """
 
 from __future__ import annotations
@@ -128,8 +130,13 @@ def cross_current(result, speed, angle):
     c = speed * np.array([math.cos(math.radians(angle)), math.sin(math.radians(angle)), 0.0])
     plant = make_truth(problem, current=c)
     lqr = track_tvlqr(problem, sol, plant)
-    print(f"D3 (N = {problem.N}) current {speed} m/s at {angle} deg: TVLQR without replanning "
-          f"{lqr.radial * 100:6.1f} cm, {math.degrees(lqr.heading):+5.2f} deg")
+    from auvsym.ocp.feasibility import physical_limits
+
+    reasons = physical_limits(problem, c)
+    print(f"D3 (N = {problem.N}) current {speed} m/s at {angle} deg (unknown to the plan and to the MPC): "
+          f"{'physically possible' if not reasons else 'impossible: ' + reasons[0]}")
+    print(f"{'':32s} TVLQR without replanning: {lqr.radial * 100:6.1f} cm, {math.degrees(lqr.heading):+5.2f} deg "
+          f"({'captured' if lqr.captured else 'missed'}); {lqr.path.summary()}")
     variants = [("MPC, IPOPT re-solve", False, None), ("MPC, real-time iteration", True, None)]
     if problem.N > 50:  # re-planning at 1 Hz needs no finer grid than the bundled N = 50
         variants.append(("MPC, real-time iteration on an N = 50 grid", True,
@@ -144,6 +151,7 @@ def cross_current(result, speed, angle):
         print(f"{'':32s} {label}: {mpc.radial * 100:5.2f} cm, {math.degrees(mpc.heading):+5.2f} deg "
               f"({'captured' if mpc.captured else 'missed'}); {len(times)} re-plans, {detail}, "
               f"max {np.max(times) * 1e3:.0f} ms")
+        print(f"{'':34s}{mpc.path.summary()}; current estimated {np.round(mpc.current_estimates[-1], 3)} m/s")
 
 
 def ten_scenarios(guard=120.0):
