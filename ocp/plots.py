@@ -364,15 +364,18 @@ def write_capture_map(path: str | Path, result: StudyResult, bins: tuple[int, in
     """Capture-probability map of a study over initial bearing (from the dock axis) and range.
 
     Each cell of a ``bins = (bearing bins, range bins)`` grid is coloured by its captured fraction and
-    labelled ``captured/runs``; the runs are drawn on top (dots captured, crosses missed, open squares
-    where the solver did not converge).
+    labelled ``captured/runs``; the runs are drawn on top (dots captured, crosses missed, red crosses
+    where the hull went through the funnel wall, open squares where the solver did not converge, open
+    triangles where the physical checks refused the case). Captured is the hull rule of
+    :class:`auvsym.ocp.verify.DockingOutcome`.
 
     Parameters
     ----------
     path : str or Path
         PNG file to write (atomically).
     result : ocp.study.StudyResult
-        The study; each case gives ``bearing`` [rad], ``range`` [m], ``captured`` and ``converged``.
+        The study; each case gives ``bearing`` [rad], ``range`` [m], ``captured``, ``converged``, and
+        (optional) ``verdict`` and ``clearance`` [m].
     bins : tuple of int
         Number of (bearing, range) cells; bearing spans +-max |bearing| [deg], range its min to max [m].
 
@@ -391,6 +394,8 @@ def write_capture_map(path: str | Path, result: StudyResult, bins: tuple[int, in
     ranges = np.array([c["range"] for c in cases])
     captured = np.array([bool(c["captured"]) for c in cases])
     converged = np.array([bool(c["converged"]) for c in cases])
+    impossible = np.array([c.get("verdict") == "impossible" for c in cases])
+    through = np.array([bool(np.isfinite(c.get("clearance", np.nan)) and c["clearance"] < 0) for c in cases])
     span = max(float(np.max(np.abs(bearing))), 1e-3)
     b_edges = np.linspace(-span, span, bins[0] + 1)
     r_edges = np.linspace(float(ranges.min()), float(ranges.max()) + 1e-9, bins[1] + 1)
@@ -406,8 +411,13 @@ def write_capture_map(path: str | Path, result: StudyResult, bins: tuple[int, in
                 ax.text(0.5 * (b_edges[i] + b_edges[i + 1]), 0.5 * (r_edges[j] + r_edges[j + 1]),
                         f"{int(hits[i, j])}/{int(runs[i, j])}", ha="center", va="center", fontsize=9)
     ax.plot(bearing[captured], ranges[captured], "k.", markersize=4, label="captured")
-    ax.plot(bearing[~captured & converged], ranges[~captured & converged], "kx", label="missed")
-    ax.plot(bearing[~converged], ranges[~converged], "ks", markerfacecolor="none", label="solver failed")
+    ax.plot(bearing[~captured & converged & ~through], ranges[~captured & converged & ~through], "kx",
+            label="missed")
+    ax.plot(bearing[through], ranges[through], "rx", label="hull through the wall")
+    ax.plot(bearing[~converged & ~impossible], ranges[~converged & ~impossible], "ks", markerfacecolor="none",
+            label="solver failed")
+    ax.plot(bearing[impossible], ranges[impossible], "k^", markerfacecolor="none",
+            label="impossible (physical check)")
     ax.set_xlabel("initial bearing from the dock axis [deg]")
     ax.set_ylabel("initial range [m]")
     ax.set_title(f"{result.scenario}: captured {int(captured.sum())}/{len(cases)} runs")
