@@ -43,30 +43,38 @@ def test_unknown_funnel_form_is_a_clear_error(scenario):
 
 
 def test_continuation_in_the_current(scenario):
-    """D5 seed-0 case 193: 20.5 m out at a 52 deg bearing, 1.94 m/s. Its 0.2 m/s current across the axis is
-    beyond what the tunnel thrusters can hold at the dock (refused before solving); a quarter of it is
-    solved by continuation from still water."""
+    """D5 seed-0 case 193 (20.5 m out at a 52 deg bearing, 1.94 m/s): its 0.2 m/s current across the axis is
+    beyond what the tunnel thrusters can hold at the dock (refused before solving). The continuation
+    itself, on the vertical plane: still water, then growing fractions of a current into the dock."""
     from auvsym.ocp.feasibility import physical_limits
-    from auvsym.ocp.study import case_conditions, sample_cases, solve_by_current_continuation
+    from auvsym.ocp.study import CONTINUATION, case_conditions, sample_cases, solve_by_current_continuation
 
-    problem = ocp.DockingProblem(scenario, intervals=75, funnel="wall")
-    x0, current = case_conditions(problem, sample_cases(scenario, 200, 0)[193])
+    wide = ocp.DockingProblem(scenario, intervals=75, funnel="wall")
+    x0, current = case_conditions(wide, sample_cases(scenario, 200, 0)[193])
     assert np.linalg.norm(current) == pytest.approx(0.2)
-    assert "too strong to hold the vehicle on the axis" in physical_limits(problem, current)[0]
-    solution, spent = solve_by_current_continuation(ocp.Solver(problem), x0, 0.25 * current)
-    assert solution.success and np.allclose(solution.current, 0.25 * current) and spent > 0
-    along, lateral, vertical, _, _ = problem.dock_frame(solution.X)
+    assert "too strong to hold the vehicle on the axis" in physical_limits(wide, current)[0]
+    problem = ocp.DockingProblem(ocp.load_scenario("vertical_plane"), funnel="wall")
+    seen = []
+    solver = ocp.Solver(problem)
+    solve = solver.solve
+    solver.solve = lambda guess, **kw: seen.append(kw["current"][0]) or solve(guess, **kw)
+    solution, spent = solve_by_current_continuation(solver, problem.initial_state(), np.array([0.15, 0.0]))
+    assert seen == pytest.approx([0.15 * f for f in CONTINUATION])
+    assert solution.success and np.allclose(solution.current, [0.15, 0.0]) and spent > 0
+    along = problem.dock_frame(solution.X)[0]
     assert along[-1] == pytest.approx(0.0, abs=1e-6) and solution.max_violation < 1e-6
 
 
 @pytest.mark.slow
 def test_a_tube_keeps_the_whole_hull_inside_it():
     """Issue 13: with half_angle_deg = 0 (a 0.25 m tube) the plan ran 0.8-1.1 m off the axis inside the tube."""
+    from auvsym.ocp.plan import plan
     from auvsym.ocp.verify import plan_report
 
     tube = ocp.load_scenario("vertical_plane").with_changes(funnel={"half_angle": 0.0, "length": 6.0})
-    problem = ocp.DockingProblem(tube)
-    solution = ocp.Solver(problem).solve()
+    result = plan(tube)
+    assert result.verdict == "solved", result.message()
+    problem, solution = result.problem, result.solution
     report = plan_report(problem, solution)
     assert report.clearance >= 0  # the whole path, between the nodes too
     along, _, vertical, _, pitch = problem.dock_frame(solution.X)

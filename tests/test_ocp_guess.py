@@ -14,13 +14,14 @@ from auvsym.ocp.dubins import csc_paths, shortest_csc_path
 
 @pytest.fixture(scope="module")
 def problem():
-    return ocp.DockingProblem(ocp.load_scenario("default"), intervals=50)
+    return ocp.DockingProblem(ocp.load_scenario("default"), intervals=100)
 
 
 def _close_steep_case(problem):
-    """23 m from the dock, 55 deg off its axis to starboard, heading 40 deg towards the axis."""
+    """23 m from the dock, 55 deg off its axis to starboard, heading 40 deg towards the axis, in a 0.2 m/s
+    current out of the dock (across it no plan could hold the axis at the dock: test_ocp_diagnosis)."""
     case = {"range": 23.0, "bearing": math.radians(55.0), "heading": math.radians(-40.0), "depth_offset": 2.0,
-            "speed": 1.5, "current_direction": math.radians(90.0)}
+            "speed": 1.5, "current_direction": math.radians(180.0)}
     return study.case_conditions(problem, case)
 
 
@@ -61,7 +62,7 @@ def test_csc_hand_computed_paths():
 def test_steady_turn_radius_fins_alone_does_not_depend_on_speed(problem, cavr):
     # fin and hull forces all scale with u^2, so a fins-only turn has one radius at every speed; the
     # tunnel thrusters add a speed-independent moment, so with them the turn is tighter and widens with speed
-    finned = ocp.DockingProblem(problem.scenario, vehicle=cavr.with_overrides(k_hctt=0.0), intervals=2)
+    finned = ocp.DockingProblem(problem.scenario, vehicle=cavr.with_overrides(k_hctt=0.0), intervals=5)
     slow, fast = guess.steady_turn_radius(finned, 0.5), guess.steady_turn_radius(finned, 2.0)
     assert fast == pytest.approx(slow, rel=0.01)
     with_ctt = [guess.steady_turn_radius(problem, v) for v in (0.5, 1.0, 2.0)]
@@ -77,7 +78,10 @@ def test_docking_path_enters_along_the_axis_and_keeps_the_funnel(problem):
     assert np.allclose(path["lateral"][tail], 0.0) and np.allclose(path["course"][tail], 0.0)
     assert np.interp(path["dock"], path["s"], path["along"]) == pytest.approx(0.0, abs=1e-9)
     before = path["s"] <= path["dock"]
-    assert np.all(guess._in_funnel(problem, path["along"][before], path["lateral"][before]))
+    along, lateral = path["along"][before], path["lateral"][before]
+    within = -along <= problem.scenario.funnel["length"]
+    assert np.all(guess._in_funnel(problem, along[within], lateral[within]))  # inside the funnel's length
+    assert np.all(problem.geometry.point_clearance(along, lateral, 0 * along) > 0)  # and never at the wall
     # the schedule arrives at the dock at the entry speed and never asks for more than the cruise speed
     entry = 0.5 * sum(problem.scenario.terminal[k] for k in ("speed_min", "speed_max"))
     assert np.interp(path["dock"], path["s"], path["speed"]) == pytest.approx(entry)
@@ -98,21 +102,27 @@ def test_guess_has_no_dynamics_defects_and_starts_at_x0(problem):
     assert abs(along) < 1.0 and abs(lateral) < 2.0 and abs(heading) < math.radians(10.0)
 
 
-def test_close_steep_start_solves_from_the_guess(problem):
+@pytest.mark.slow
+def test_close_steep_start_is_planned_from_the_guess(problem):
+    from auvsym.ocp.plan import plan
+    from auvsym.ocp.verify import plan_report
+
     x0, current = _close_steep_case(problem)
-    w = guess.autopilot_guess(problem, x0, current)
-    solution = ocp.Solver(problem).solve(w, x0=x0, current=current)
-    assert solution.success
-    T_guess = problem.layout.split(w)[1]
-    assert 0.5 * solution.T <= T_guess <= 2.0 * solution.T
+    result = plan(problem.scenario, x0, current)
+    assert result.verdict == "solved", result.message()
+    assert plan_report(result.problem, result.solution).clearance >= 0
+    T_guess = result.problem.layout.split(guess.autopilot_guess(result.problem, x0, current))[1]
+    assert 0.5 * result.solution.T <= T_guess <= 2.0 * result.solution.T
 
 
-def test_default_scenario_solves_from_the_guess_in_few_iterations(problem):
+@pytest.mark.slow
+def test_default_scenario_solves_from_the_guess(problem):
     solution = ocp.Solver(problem).solve(guess.autopilot_guess(problem))
     assert solution.success
-    # measured on this problem (N = 50): the line-of-sight guess this one replaced took 34 iterations, the
-    # straight-line guess fails after 500
-    assert solution.iterations <= 34 + 5
+    # measured on this problem (N = 100, the hull in the funnel, CTT speed loss): 151 iterations; the
+    # guess before the direct-lift depth law and the speed-loss compensation (rising 4 m instead of
+    # descending 3 m) took 357-466 iterations on N = 50-125
+    assert solution.iterations <= 151 + 30
 
 
 def test_vertical_plane_guess_goes_straight_to_the_dock():

@@ -79,7 +79,10 @@ def test_the_real_time_mpc_may_replan_on_a_coarser_grid_than_the_plan(planned):
     plant = verify.make_truth(problem, current=np.array([0.0, 0.05]))
     outcome, times, _, resolved = mpc.run_mpc(problem, solution, plant, period=2.0, real_time=True,
                                                  mpc_problem=coarse)
-    assert outcome.reached and outcome.captured and abs(outcome.vertical) < 0.02
+    # captured (hull rule) while re-planning in the current it estimated, not the true one
+    assert outcome.reached and outcome.captured and outcome.path.clearance >= 0
+    assert abs(outcome.vertical) < problem.scenario.funnel["mouth_radius"] - problem.geometry.radius
+    assert np.allclose(outcome.current_estimates[-1], [0.0, 0.05], atol=0.02)
     assert sum(resolved) <= len(resolved) // 4
     moved = ocp.DockingProblem(problem.scenario.with_changes(dock={"depth": 12.0}), intervals=20)
     with pytest.raises(ValueError, match="same vehicle model and dock"):
