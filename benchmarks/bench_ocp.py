@@ -175,9 +175,11 @@ def ten_scenarios(guard=120.0):
         verdict = next((line for line in lines if line.startswith("solved by")), err.getvalue().strip()[:200])
         plan = next((line for line in lines if line.startswith("plan: ")), "")
         loop = next((line for line in lines if line.startswith("closed loop (TVLQR)")), "")
+        calls = [float(line.rsplit(", ", 1)[1][:-2]) for line in lines if line.startswith(("  ipopt", "  fatrop"))]
         solved += code == 0
         name = os.path.basename(path)[:-5]
-        print(f"S10 {name:18s} rc {code}, wall {wall:5.1f} s (guard {guard:.0f} s per solver call)")
+        print(f"S10 {name:18s} rc {code}, wall {wall:5.1f} s; {len(calls)} solver calls, the longest "
+              f"{max(calls, default=0):.1f} s (guard {guard:.0f} s per call)")
         print(f"    {verdict}\n    {plan}\n    {loop}")
     print(f"S10: {solved}/10 solved through auvsym dock")
 
