@@ -20,21 +20,20 @@ Constraints (dock frame, see :mod:`auvsym.ocp.scenario`):
 
 - initial state: ``x_r(0)`` is a parameter; initial actuators are free or fixed by their bounds at solve time;
 - dock plane never passed before the end (``along <= 0``), reached at the end (``along = 0``);
-- funnel, a clearance ``>= 0`` (:meth:`DockingProblem.funnel_clearance`), with ``d = -along``, ``r`` the
-  distance from the axis and ``R(d) = r_mouth + d tan(alpha)`` the cone of length ``L``:
-
-  * ``funnel="keep-out"`` (default): ``R_e(d)^2 - r^2 >= 0`` with ``R_e = R + 10 sp(d - L)``: the whole
-    region beside the funnel (``d < L``, outside the cone) is kept out of; the cone opens so fast
-    beyond ``L`` that it stops binding there (``sp`` the softplus). Convex-like and robust, but
-    conservative: a close, fast start at a steep bearing cannot avoid the region (4 of the 200 D5 starts);
-  * ``funnel="wall"``: only the wall is an obstacle, a band of thickness ``t = 1 m`` (wall and
-    clearance) along ``r = R(d)``, ``0 <= d <= L``: ``(r - R)(r - R - t) + 10 sp(10 (d - L)) / 10 >= 0``
-    (inside the cone or beyond the band; the wall fades out within ~0.1 m beyond ``L``). The vehicle
-    may pass beside the funnel and come back through its mouth; which side of the wall a node is on
-    is decided by the initial guess. Non-convex, so the study uses it when the keep-out form fails;
+- the hull inside the funnel (:mod:`auvsym.ocp.geometry`): each hull point's funnel constraint
+  ``>= 0`` in the form :attr:`DockingProblem.funnel` (``"keep-out"``, default: the whole region beside
+  the funnel is kept out of, robust but conservative: a close, fast start at a steep bearing cannot
+  avoid it; ``"wall"``: only the wall is an obstacle and the vehicle may pass beside the funnel and come
+  back through its mouth, non-convex, so the robust path uses it when the keep-out form fails). Both
+  are the wall exactly inside the funnel's length, with the planning clearance ``hull.clearance``;
+  at every node from 1 to N (the bow is in the dock's tube at the end);
+- the alignment corridor: heading error, pitch and lateral ground speed bounded as functions of the
+  distance to the dock (:meth:`auvsym.ocp.geometry.DockGeometry.corridor`), nodes 1 to N-1; the lateral
+  speed at the dock plane at the terminal node;
 - terminal tolerances: lateral, vertical, heading, pitch, entry speed (ground speed along the axis);
 - state bounds: pitch, depth between ``depth_min`` and the seabed; actuator limits and rate limits
-  are bounds on ``a`` and ``adot``.
+  are bounds on ``a`` and ``adot``: ``limits.plan_fraction`` (default 85 %) of the scenario's, so the
+  tracking controller, which may use all of them, has the rest.
 
 Objective: ``w_time T + w_energy E + w_smooth S + w_centring C`` with ``E = int P_prop + P_ctt dt`` [J] and
 ``S = int sum (adot / rate_limit)^2 dt`` [s]; "time", "energy" and "smoothness" keep 1e-3 of the
@@ -59,30 +58,23 @@ import numpy as np
 import auvsym
 from auvsym.plant import Plant
 
+from .geometry import DockGeometry
 from .layout import StageLayout
-from .scenario import Scenario
-from .transcription import collocation_interval, extended_dynamics, shooting_interval
+from .scenario import Scenario, ScenarioError
+from .transcription import collocation_interval, extended_dynamics, shooting_interval, stable_interval
 
-__all__ = ["DockingProblem", "FUNNEL_CONSTRAINTS"]
+__all__ = ["DockingProblem", "FUNNEL_CONSTRAINTS", "SOFT_WEIGHTS"]
 
 #: The forms of the funnel constraint (module docstring).
 FUNNEL_CONSTRAINTS = ("keep-out", "wall")
 
 _REGULARISATION = 1e-3
 _EPS_RPM = 10.0
-_FUNNEL_GROWTH = 10.0  # keep-out form: how fast the cone opens beyond the funnel length
-_WALL_BAND = 1.0  # m: the funnel wall and its clearance
-_WALL_END_SHARPNESS = 10.0  # 1/m: the wall constraint fades out within ~0.1 m beyond the funnel length
-_WALL_END_WEIGHT = 10.0  # m: beyond the end it outweighs the band's deepest value, -(t/2)^2
-_AXIS_EPS = 1e-3  # m: r = sqrt(lateral^2 + vertical^2 + eps^2), differentiable on the axis
+#: Weights of the squared violations of a soft problem (``DockingProblem(..., soft=True)``): hull
+#: constraints [1/m^2 keep-out, 1/m^4 wall], corridor [1/rad^4, s^4/m^4], terminal (relative to each tolerance)
+SOFT_WEIGHTS = {"hull": 1e4, "corridor": 1e6, "terminal": 1e2}
+_POINT_RADIUS = 0.01  # m: the point problem's hull radius (not 0: the funnel's inner offset is then smooth)
 _VELOCITY_BOUNDS = {"u": (-1.0, 3.0), "v": (-2.0, 2.0), "w": (-2.0, 2.0), "q": (-1.0, 1.0), "r": (-1.0, 1.0)}
-
-
-def _softplus(x):
-    """log(1 + exp(x)) without overflow far from the dock (an overflow would give IPOPT NaNs); CasADi or numpy."""
-    if isinstance(x, (ca.SX, ca.MX, ca.DM)):
-        return ca.fmax(x, 0) + ca.log1p(ca.exp(-ca.fabs(x)))
-    return np.maximum(x, 0) + np.log1p(np.exp(-np.abs(x)))
 
 
 class DockingProblem:
@@ -103,6 +95,15 @@ class DockingProblem:
     model : auvsym.Model, optional
         The planning model to use (its vehicle replaces ``vehicle``): share one Model, hence one plant and
         one translation, with the other uses.
+    soft : bool
+        Soft constraints, for re-planning in flight: the hull, the corridor and the terminal tolerances
+        become penalties in the cost (:data:`SOFT_WEIGHTS`, squared violations) instead of bounds, so a
+        start the plan cannot keep them from (an estimate error, a disturbance) still has a solution;
+        the dynamics, the dock plane and the actuator limits stay hard.
+    point : bool
+        The point problem, a first step for the robust path (:mod:`auvsym.ocp.plan`): the hull shrunk to
+        its CB (the stations at 0, a 1 cm radius) and the corridor open (1 rad, 2 m/s). The same stage
+        functions (only their numbers differ), so the same compiled derivatives.
 
     Attributes
     ----------
@@ -113,7 +114,13 @@ class DockingProblem:
     plant : auvsym.plant.Plant
         Its numeric plant (shared with every other use of the same Model).
     actuators : auvsym.actuators.ActuatorSet
-        The vehicle's actuators with the scenario's limits (:meth:`Scenario.actuators`).
+        The vehicle's actuators with the scenario's limits (:meth:`Scenario.actuators`): what the
+        tracking controllers may use.
+    plan_actuators : auvsym.actuators.ActuatorSet
+        ``actuators`` with every range and rate limit scaled by ``limits.plan_fraction``: what the plan
+        (and its initial guess) may use.
+    geometry : DockGeometry
+        The dock frame, funnel, hull and alignment corridor (:mod:`auvsym.ocp.geometry`).
     params : numpy.ndarray, shape (n_p,)
         The model's parameter values (``model.param_names`` order), folded into the stage functions.
     transcription : str
@@ -123,11 +130,14 @@ class DockingProblem:
     dyn : ExtendedDynamics
         The extended ODE and the actuator scaling (:mod:`auvsym.ocp.transcription`).
     a_low, a_high : numpy.ndarray, shape (na,)
-        Actuator bounds in scaled units (``dyn.actuator_names`` order).
+        The plan's actuator bounds in scaled units (``dyn.actuator_names`` order, ``plan_actuators``).
     rate_limit : numpy.ndarray, shape (na,)
-        Actuator rate limits [scaled units / s].
+        The plan's actuator rate limits [scaled units / s].
     interval : casadi.Function
         The RK4 interval map ``(X, adot, h, c) -> X_next`` (also used by TVLQR for collocation).
+    max_interval : float
+        The longest interval [s] the RK4 integrates stably on this vehicle
+        (:func:`auvsym.ocp.transcription.stable_interval`): the final time is bounded by ``N max_interval``.
     degree, substeps : int
         Collocation degree and RK4 sub-steps per interval (from the scenario).
     layout : StageLayout
@@ -151,10 +161,13 @@ class DockingProblem:
     """
 
     def __init__(self, scenario: Scenario, vehicle: auvsym.Vehicle | None = None, transcription: str | None = None,
-                 intervals: int | None = None, funnel: str = "keep-out", model: auvsym.Model | None = None):
+                 intervals: int | None = None, funnel: str = "keep-out", model: auvsym.Model | None = None,
+                 soft: bool = False, point: bool = False):
         if funnel not in FUNNEL_CONSTRAINTS:
             raise ValueError(f"funnel must be one of {', '.join(FUNNEL_CONSTRAINTS)}, not {funnel!r}")
         self.funnel = funnel
+        self.soft = bool(soft)
+        self.point = bool(point)
         self.scenario = scenario
         if model is not None:
             if model.dof != scenario.dof or model.options.roll != "locked" or not model.current_names:
@@ -163,7 +176,9 @@ class DockingProblem:
             self.vehicle = model.vehicle
         else:
             self.vehicle = vehicle if vehicle is not None else auvsym.load_vehicle(scenario.vehicle)
-        self.model = model if model is not None else auvsym.build_model(self.vehicle, dof=scenario.dof)
+        self.model = model if model is not None else auvsym.build_model(self.vehicle, dof=scenario.dof,
+                                                                          **scenario.model)
+        self.geometry = DockGeometry(scenario, self.vehicle)
         self.plant = Plant.of(self.model)
         self.params = self.model.param_values()
         disc = scenario.discretisation
@@ -172,13 +187,21 @@ class DockingProblem:
             raise ValueError(f"transcription must be 'shooting' or 'collocation', not {self.transcription!r}")
         self.N = int(intervals or disc["intervals"])
         self.actuators = scenario.actuators(self.plant.actuators)
+        fraction = scenario.limits["plan_fraction"]
+        self.plan_actuators = self.actuators.tightened(
+            {n: (fraction * a.low, fraction * a.high) for n, a in self.actuators.items()},
+            {n: fraction * a.rate for n, a in self.actuators.items()},
+            origin=f"scenario {scenario.origin}: limits.plan_fraction = {fraction:g}")
         # scaled units: each actuator divided by its full scale (|a| <= 1); one not fitted has scale 1, range 0
         scale = dict(zip(self.actuators.names, self.actuators.scale, strict=True))
         self.dyn = extended_dynamics(self.model, scale)
-        self.a_low = self.actuators.low / self.dyn.actuator_scale
-        self.a_high = self.actuators.high / self.dyn.actuator_scale
-        self.rate_limit = self.actuators.rate / self.dyn.actuator_scale
+        self.a_low = self.plan_actuators.low / self.dyn.actuator_scale
+        self.a_high = self.plan_actuators.high / self.dyn.actuator_scale
+        self.rate_limit = self.plan_actuators.rate / self.dyn.actuator_scale
         self.interval = shooting_interval(self.dyn, self.params, disc["substeps"])
+        self.max_interval = self.model.memo(
+            ("ocp_stable_interval", disc["substeps"], scenario.dock["depth"]),
+            lambda: stable_interval(self.plant, self.params, disc["substeps"], max(scenario.dock["depth"], 1.0)))
         self.degree = disc["degree"]
         self.substeps = disc["substeps"]
         self.layout = StageLayout(self.N, self.dyn.nX, self.dyn.na,
@@ -233,15 +256,59 @@ class DockingProblem:
         """
         k = self.constants if constants is None else constants
         get = (lambda n: X[self.index(n)]) if isinstance(X, (ca.SX, ca.MX)) else (lambda n: X[..., self.index(n)])
-        x, z, theta = get("x"), get("z"), get("theta")
-        if self.scenario.dof == 6:
-            y, psi = get("y"), get("psi")
-            along = k["dock_cos"] * (x - k["dock_x"]) + k["dock_sin"] * (y - k["dock_y"])
-            lateral = -k["dock_sin"] * (x - k["dock_x"]) + k["dock_cos"] * (y - k["dock_y"])
-            heading = psi - k["dock_heading"]
-        else:
-            along, lateral, heading = x - k["dock_x"], 0 * x, 0 * x
-        return along, lateral, z - k["dock_depth"], heading, theta
+        six = self.scenario.dof == 6
+        y, psi = (get("y"), get("psi")) if six else (None, None)
+        return self.geometry.dock_frame(get("x"), y, get("z"), get("theta"), psi, k)
+
+    def lateral_speed(self, X: ca.SX | ca.MX | np.ndarray, constants: dict | None = None) -> ca.SX | ca.MX | np.ndarray:
+        """The CB's lateral ground speed (across the dock axis, to starboard) of extended states.
+
+        Parameters
+        ----------
+        X : casadi.SX, casadi.MX or numpy.ndarray
+            One extended state (SX/MX column) or states on the last axis, shape (..., nX).
+        constants : dict, optional
+            ``dock_cos``, ``dock_sin`` (default :attr:`constants`).
+
+        Returns
+        -------
+        Same type
+            [m/s]: the NED position rate ``J(eta) nu`` (roll locked) projected across the axis; 0 in 3DOF.
+        """
+        k = self.constants if constants is None else constants
+        get = (lambda n: X[self.index(n)]) if isinstance(X, (ca.SX, ca.MX)) else (lambda n: X[..., self.index(n)])
+        if self.scenario.dof != 6:
+            return 0 * get("x")
+        cos, sin = (ca.cos, ca.sin) if isinstance(X, (ca.SX, ca.MX)) else (np.cos, np.sin)
+        u, v, w, theta, psi = get("u"), get("v"), get("w"), get("theta"), get("psi")
+        horizontal = u * cos(theta) + w * sin(theta)  # body x-z velocity projected on the horizontal, roll 0
+        vx = horizontal * cos(psi) - v * sin(psi)
+        vy = horizontal * sin(psi) + v * cos(psi)
+        return -k["dock_sin"] * vx + k["dock_cos"] * vy
+
+    def path_constraints(self, X: ca.SX, constants: dict) -> tuple[list, list]:
+        """The hull's funnel constraints and the alignment corridor at one node (SX).
+
+        Parameters
+        ----------
+        X : casadi.SX, shape (nX,)
+            Extended state.
+        constants : dict
+            :attr:`constants` as SX.
+
+        Returns
+        -------
+        hull : list of casadi.SX
+            One funnel constraint per hull point (:meth:`DockGeometry.funnel_clearance`, form :attr:`funnel`).
+        corridor : list of casadi.SX
+            :meth:`DockGeometry.corridor` (heading, pitch, lateral speed in 6DOF; pitch in 3DOF).
+        """
+        along, lateral, vertical, heading, pitch = self.dock_frame(X, constants)
+        geometry = self.geometry
+        points = geometry.hull_points(along, lateral, vertical, heading, pitch, constants)
+        hull = [geometry.funnel_clearance(*point, form=self.funnel, constants=constants) for point in points]
+        corridor = geometry.corridor(along, heading, pitch, self.lateral_speed(X, constants), constants)
+        return hull, corridor
 
     def dock_plane_crossing(self, t: np.ndarray, X: np.ndarray) -> tuple[float, np.ndarray, bool]:
         """Where a trajectory first crosses the dock plane, linearly interpolated between its samples, or
@@ -361,49 +428,45 @@ class DockingProblem:
     def funnel_clearance(self, along: ca.SX | ca.MX | float | np.ndarray, lateral: ca.SX | ca.MX | float | np.ndarray,
                          vertical: ca.SX | ca.MX | float | np.ndarray,
                          constants: dict | None = None) -> ca.SX | ca.MX | float | np.ndarray:
-        """The funnel constraint of :attr:`funnel` (module docstring): >= 0 where a point is allowed.
+        """The planner's funnel constraint of :attr:`funnel` for a hull point at a dock-frame position:
+        ``>= 0`` where allowed (:meth:`auvsym.ocp.geometry.DockGeometry.funnel_clearance`, the hull's
+        radius with the planning clearance).
 
         Parameters
         ----------
         along, lateral, vertical : casadi.SX, casadi.MX, float or numpy.ndarray
             Dock-frame coordinates [m] (see :meth:`dock_frame`).
         constants : dict, optional
-            ``mouth_radius`` [m], ``tan_alpha``, ``funnel_length`` [m], numbers or SX (default
-            :attr:`constants`).
+            Numbers or SX (default :attr:`constants`).
 
         Returns
         -------
         Same type as ``along``
-            [m^2]. Keep-out: ``R_e^2 - r^2``, negative beside the funnel. Wall: ``(r - R)(r - R - t) +
-            10 sp(10 (d - L)) / 10``, negative only in the band along the wall.
+            Keep-out [m], wall [m^2].
         """
         k = self.constants if constants is None else constants
-        d = -along
-        if self.funnel == "keep-out":
-            radius = k["mouth_radius"] + k["tan_alpha"] * d + _FUNNEL_GROWTH * _softplus(d - k["funnel_length"])
-            return radius ** 2 - (lateral ** 2 + vertical ** 2)
-        sqrt = ca.sqrt if isinstance(along, (ca.SX, ca.MX, ca.DM)) else np.sqrt
-        r = sqrt(lateral ** 2 + vertical ** 2 + _AXIS_EPS ** 2)
-        gap = r - (k["mouth_radius"] + k["tan_alpha"] * d)
-        fade = _WALL_END_WEIGHT * _softplus(_WALL_END_SHARPNESS * (d - k["funnel_length"])) / _WALL_END_SHARPNESS
-        return gap * (gap - _WALL_BAND) + fade
+        return self.geometry.funnel_clearance(along, lateral, vertical, form=self.funnel, constants=k)
 
     # ------------------------------------------------------------------ stage functions
     def _constants(self) -> dict:
         """The scenario's numbers that enter the stage functions (the ``q`` part of ``P``), by name."""
-        sc, d, fun, term = self.scenario, self.scenario.dock, self.scenario.funnel, self.scenario.terminal
+        sc, term = self.scenario, self.scenario.terminal
         obj = sc.objective
         weights = {"time": (obj["time"], 0.0, 0.0), "energy": (0.0, obj["energy"] or 1.0, 0.0),
                    "smoothness": (0.0, 0.0, obj["smoothness"] or 1.0),
                    "weighted": (obj["time"], obj["energy"], obj["smoothness"])}[obj["kind"]]
-        return {"dock_x": d["x"], "dock_y": d["y"], "dock_depth": d["depth"], "dock_heading": d["heading"],
-                "dock_cos": math.cos(d["heading"]), "dock_sin": math.sin(d["heading"]),
-                "mouth_radius": fun["mouth_radius"], "tan_alpha": math.tan(fun["half_angle"]),
-                "funnel_length": fun["length"], "inv_N": 1.0 / self.N,
+        geometry = self.geometry.constants()
+        if self.point:
+            geometry.update(stations=0 * geometry["stations"], hull_radius=_POINT_RADIUS, heading_dock=1.0,
+                            heading_mouth=1.0, pitch_dock=1.0, pitch_mouth=1.0, lateral_speed_dock=2.0,
+                            lateral_speed_mouth=2.0)
+        return {**geometry, "inv_N": 1.0 / self.N,
                 "w_time": weights[0], "w_energy": weights[1], "w_smooth": weights[2] + _REGULARISATION,
                 "w_centring": obj["centring"], "inv_lateral_tol": 1 / term["lateral_tol"],
                 "inv_vertical_tol": 1 / term["vertical_tol"], "inv_heading_tol": 1 / term["heading_tol"],
-                "inv_pitch_tol": 1 / term["pitch_tol"], "inv_rate": 1.0 / self.rate_limit}
+                "inv_pitch_tol": 1 / term["pitch_tol"], "speed_min": term["speed_min"], "speed_max": term["speed_max"],
+                "inv_speed_window": 1 / max(term["speed_max"] - term["speed_min"], 0.05),
+                "inv_rate": 1.0 / self.rate_limit}
 
     def constant_values(self) -> np.ndarray:
         """:attr:`constants` flattened in order (the ``q`` part of the stage parameters ``P``).
@@ -438,12 +501,16 @@ class DockingProblem:
             X_end, residual = self.interval(X, adot, h, c), ca.SX(0, 1)
         else:
             X_end, residual = collocation_interval(dyn, self.params, self.degree)(X, adot, Xc, h, c)
-        along, lateral, vertical, _, _ = self.dock_frame(X, k)
-        g = ca.vertcat(zn[:nX] - X_end, zn[nX] - T, residual, along, self.funnel_clearance(along, lateral, vertical, k))
+        along = self.dock_frame(X, k)[0]
+        hull, corridor = self.path_constraints(X, k)
+        g = ca.vertcat(zn[:nX] - X_end, zn[nX] - T, residual, along, *hull, *corridor)
         prop, ctt = self.power(X)
         energy = h * (prop + ctt)
         smooth = h * ca.sumsqr(adot * k["inv_rate"])
         f = k["w_energy"] * energy + k["w_smooth"] * smooth
+        if self.soft:
+            f = f + SOFT_WEIGHTS["hull"] * sum(ca.fmax(-c_i, 0) ** 2 for c_i in hull) \
+                + SOFT_WEIGHTS["corridor"] * sum(ca.fmax(-c_i, 0) ** 2 for c_i in corridor)
         stage = ca.Function("dock_stage", [z, zn, P], [g, f, energy, smooth], ["z", "zn", "P"],
                             ["g", "f", "energy", "smoothness"])
         X, T = zN[:nX], zN[nX]
@@ -457,7 +524,24 @@ class DockingProblem:
         if self.scenario.dof == 6:
             terminal.append(heading)
         terminal += [pitch, self.ground_speed_along(X, c, k)]
+        if self.scenario.dof == 6:
+            terminal.append(self.lateral_speed(X, k))
+        hull_end = self.path_constraints(X, k)[0]
+        terminal += hull_end
         cost = k["w_time"] * T + k["w_centring"] * centring
+        if self.soft:
+            speed = self.ground_speed_along(X, c, k)
+            over = [ca.fmax(ca.fabs(vertical) * k["inv_vertical_tol"] - 1, 0),
+                    ca.fmax(ca.fabs(pitch) * k["inv_pitch_tol"] - 1, 0),
+                    ca.fmax(k["speed_min"] - speed, 0) * k["inv_speed_window"],
+                    ca.fmax(speed - k["speed_max"], 0) * k["inv_speed_window"]]
+            if self.scenario.dof == 6:
+                over += [ca.fmax(ca.fabs(lateral) * k["inv_lateral_tol"] - 1, 0),
+                         ca.fmax(ca.fabs(heading) * k["inv_heading_tol"] - 1, 0),
+                         ca.fmax(ca.fabs(self.lateral_speed(X, k)) - k["lateral_speed_dock"], 0)
+                         * k["inv_speed_window"]]
+            cost = cost + SOFT_WEIGHTS["terminal"] * sum(v ** 2 for v in over) \
+                + SOFT_WEIGHTS["hull"] * sum(ca.fmax(-c_i, 0) ** 2 for c_i in hull_end)
         final = ca.Function("dock_final", [zN, P], [ca.vertcat(*terminal), cost], ["zN", "P"], ["g", "f"])
         return stage, final
 
@@ -555,6 +639,7 @@ class DockingProblem:
             high.extend([hi] * n)
 
         add("initial state", dyn.nx, 0.0, 0.0)
+        corridor = ("heading", "pitch", "lateral speed") if sc.dof == 6 else ("pitch",)
         for k in range(lay.N):
             add(f"dynamics of interval {k}", lay.nX, 0.0, 0.0)
             add(f"final-time copy {k}", 1, 0.0, 0.0)
@@ -563,8 +648,15 @@ class DockingProblem:
             # a start outside the funnel is allowed: the path constraints of node 0 are inactive
             active = k > 0
             add(f"dock plane not passed early (node {k})", 1, -ca.inf, 0.0 if active else ca.inf)
-            add(f"funnel (node {k})", 1, 0.0 if active else -ca.inf, ca.inf)
-        term = sc.terminal
+            hard = active and not self.soft
+            for station in self.geometry.stations:
+                add(f"hull in the funnel (node {k}, {station:+.2f} m)", 1, 0.0 if hard else -ca.inf, ca.inf)
+            for name in corridor:
+                add(f"alignment corridor: {name} (node {k})", 1, 0.0 if hard else -ca.inf, ca.inf)
+        term = dict(sc.terminal)
+        if self.soft:  # penalties in the terminal cost instead
+            term.update(lateral_tol=ca.inf, vertical_tol=ca.inf, heading_tol=ca.inf, pitch_tol=ca.inf,
+                        speed_min=-ca.inf, speed_max=ca.inf)
         add("terminal: dock plane reached", 1, 0.0, 0.0)
         if sc.dof == 6:
             add("terminal lateral offset", 1, -term["lateral_tol"], term["lateral_tol"])
@@ -573,6 +665,11 @@ class DockingProblem:
             add("terminal heading error", 1, -term["heading_tol"], term["heading_tol"])
         add("terminal pitch", 1, -term["pitch_tol"], term["pitch_tol"])
         add("terminal entry speed", 1, term["speed_min"], term["speed_max"])
+        if sc.dof == 6:
+            lateral = ca.inf if self.soft else sc.corridor["lateral_speed_dock"]
+            add("terminal lateral speed", 1, -lateral, lateral)
+        for station in self.geometry.stations:
+            add(f"hull in the funnel (node {lay.N}, {station:+.2f} m)", 1, -ca.inf if self.soft else 0.0, ca.inf)
         self.g_names = names
         self.lbg = np.array(low)
         self.ubg = np.array(high)
@@ -592,6 +689,12 @@ class DockingProblem:
         lowX[dyn.nx:], highX[dyn.nx:] = self.a_low, self.a_high
         fixed = sc.final_time
         T_low, T_high = (fixed, fixed) if fixed is not None else (sc.time["min"], sc.time["max"])
+        longest = lay.N * self.max_interval  # intervals the RK4 integrates stably (max_interval)
+        if T_low > longest:
+            raise ScenarioError(f"{sc.origin}: {lay.N} intervals over at least {T_low:g} s are longer than the RK4 "
+                                f"integrates stably on this vehicle ({self.max_interval:.3g} s each): use at least "
+                                f"{math.ceil(T_low / self.max_interval)} intervals (discretisation.intervals)")
+        T_high = min(T_high, longest)
         lowU, highU = -self.rate_limit, self.rate_limit
         ncol = lay.ncol
         stage_low = np.concatenate([lowX, [T_low], lowU, np.tile(lowX, ncol // dyn.nX) if ncol else []])
