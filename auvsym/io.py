@@ -7,8 +7,10 @@ import io
 import os
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
+if TYPE_CHECKING:
+    import numpy as np
 
 __all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_write_netcdf", "probe_writable"]
 
@@ -116,6 +118,7 @@ def atomic_write_netcdf(path: str | Path, dimension: str, variables: dict[str, t
     Path
         The file written.
     """
+    import numpy as np  # here, not at the top: the command line imports this module for every command
     from scipy.io import netcdf_file
 
     lengths = {np.size(values) for values, _ in variables.values()}

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import importlib
 import importlib.util
+import sys
+import types
 from collections.abc import Callable
 
 __all__ = ["attach"]
@@ -26,9 +28,21 @@ def attach(namespace: dict, names: dict[str, str]) -> tuple[Callable[[str], obje
     -------
     (__getattr__, __dir__)
         To assign at the package's top level. A name not in ``names`` that is a subpackage or module of
-        the package is imported as such; any other is an ``AttributeError``.
+        the package is imported as such; any other is an ``AttributeError``. A name in ``names`` that is
+        also a module of the package (``auvsym.sim.simulate``, the function) stays the name once that
+        module is imported, as with an eager ``from .simulate import simulate``.
     """
     package = namespace["__name__"]
+
+    class LazyPackage(types.ModuleType):
+        def __setattr__(self, name: str, value: object) -> None:
+            # The import system binds a submodule on its package once it has run, which would hide the
+            # public name of the same spelling.
+            if name in names and isinstance(value, types.ModuleType) and value.__name__ == f"{package}.{name}":
+                value = getattr(importlib.import_module(names[name], package), name)
+            super().__setattr__(name, value)
+
+    sys.modules[package].__class__ = LazyPackage
 
     def __getattr__(name: str) -> object:
         if name in names:

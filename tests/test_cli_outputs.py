@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-import auvsym.cli.ident
-import auvsym.cli.simulate
+import auvsym.ident.trajectory
+import auvsym.sim
 from auvsym import cli
 
 STAND = "rpm,force\n" + "".join(f"{n},{f}\n" for n, f in [(-3000, -2.5), (-2500, -1.7), (-2000, -1.1),
@@ -48,8 +48,9 @@ def no_work(monkeypatch):
         calls.append(args)
         raise AssertionError("the command started its work before checking its outputs")
 
-    monkeypatch.setattr(auvsym.cli.ident, "identify", work)
-    monkeypatch.setattr(auvsym.cli.simulate, "simulate", work)
+    # where the commands import them from when they run
+    monkeypatch.setattr(auvsym.ident.trajectory, "identify", work)
+    monkeypatch.setattr(auvsym.sim, "simulate", work)
     from auvsym.ocp import study  # ruff takes auvsym.ocp (the folder ocp/) for a third-party package
 
     monkeypatch.setattr(study, "run_study", work)

@@ -25,6 +25,7 @@ from ..errors import AuvsymError
 from ..model import Model, build_model
 from ..plant import Plant
 from ..vehicle import Vehicle
+from .options import OUTCOME_NAMES
 
 __all__ = ["Sensitivity", "SensitivityReport", "OUTCOMES", "sensitivity"]
 
@@ -252,12 +253,9 @@ def _eig(a: np.ndarray):
     return values, left, right
 
 
-#: Outcome name -> function(vehicle, rpm, delta_s) -> (description, units, value, dy/dp (n_p,), model).
-OUTCOMES: dict[str, Callable] = {
-    "steady_speed": _steady_speed,
-    "trim_pitch": _trim_pitch,
-    "eigenvalue": _eigenvalue,
-}
+#: Outcome name -> function(vehicle, rpm, delta_s) -> (description, units, value, dy/dp (n_p,), model); the names
+#: are those the command line offers (:data:`~auvsym.analysis.options.OUTCOME_NAMES`), in their order.
+OUTCOMES: dict[str, Callable] = dict(zip(OUTCOME_NAMES, (_steady_speed, _trim_pitch, _eigenvalue), strict=True))
 
 
 def sensitivity(vehicle: Vehicle, outcome: str = "steady_speed", rpm: float = 1500.0, delta_s: float = 0.0,

@@ -1,8 +1,10 @@
 """The ``auvsym`` command line: one module per command group, each with a ``register(subparsers)``.
 
 Only the module of the command given is imported (``auvsym --help`` lists the commands from
-:data:`COMMANDS` without importing any of them), so the command line answers at once and loads the
-numerical libraries only for a command that needs them.
+:data:`COMMANDS` without importing any of them), and a command module imports the numerical
+libraries in the function that runs its command (its options come from plain-data modules such as
+:mod:`auvsym.linear.options`), so ``auvsym --help`` and ``auvsym COMMAND --help`` answer at once and
+the numerical libraries are loaded only for a command that needs them.
 
 Every failure ends as one line on standard error, ``auvsym COMMAND: error: ...``, and a non-zero exit
 code (2: bad input or usage, 3: an internal error, 130: interrupted); ``--debug`` (before or after the

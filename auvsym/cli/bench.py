@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from ..codegen.background import background_builds
-from ..codegen.benchmark import format_report, run_benchmarks
 
 
 def register(sub) -> None:
@@ -22,6 +21,8 @@ def register(sub) -> None:
 
 
 def _run(args) -> int:
+    from ..codegen.benchmark import format_report, run_benchmarks
+
     for name in ("steps", "baseline_steps", "repeats"):
         if getattr(args, name) < 1:
             raise ValueError(f"--{name.replace('_', '-')} must be at least 1, got {getattr(args, name)}")

@@ -4,9 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..docs import model_documentation
 from ..io import atomic_write_text
-from ..vehicle import load_vehicle
 from ._common import Output, declare_files
 from .model_args import add_model_arguments, model_from_args
 
@@ -21,6 +19,9 @@ def register(sub) -> None:
 
 
 def _run(args) -> int:
+    from ..docs import model_documentation
+    from ..vehicle import load_vehicle
+
     model = model_from_args(load_vehicle(args.name), args)
     text = model_documentation(model)
     if args.out:

@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..io import atomic_write_text
-from ..vehicle import load_vehicle
 from ._common import Output, declare_files
 from .model_args import add_model_arguments, model_from_args
 
@@ -22,6 +21,8 @@ def register(sub) -> None:
 
 
 def _run(args) -> int:
+    from ..vehicle import load_vehicle
+
     model = model_from_args(load_vehicle(args.name), args)
     if args.latex:
         body = "\n".join(f"\\subsection*{{{name}}}\n\\begin{{dmath*}}\n{tex}\n\\end{{dmath*}}"

@@ -4,11 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..fmi.binary import platform_folder
-from ..fmi.package import KIND_CHOICES, export_fmu
-from ..fmi.variables import DEFAULT_STEP
-from ..model import build_model
-from ..vehicle import load_vehicle
+from ..fmi.options import DEFAULT_STEP, KIND_CHOICES
 from ._common import Output, declare_files
 from .model_args import add_model_arguments
 
@@ -35,6 +31,11 @@ def register(sub) -> None:
 
 
 def _run(args) -> int:
+    from ..fmi.binary import platform_folder
+    from ..fmi.package import export_fmu
+    from ..model import build_model
+    from ..vehicle import load_vehicle
+
     vehicle = load_vehicle(args.name)
     model = build_model(vehicle, dof=args.dof, roll=args.roll, pitch_righting=args.pitch_righting,
                         inputs=args.inputs)

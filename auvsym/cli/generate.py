@@ -5,9 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..codegen.background import background_builds
-from ..codegen.bundled import write_generated, write_model_sources
-from ..codegen.generated_model import generate
-from ..vehicle import load_vehicle
 from ._common import Output, declare_files
 from .model_args import add_model_arguments, model_from_args
 
@@ -30,6 +27,10 @@ def register(sub) -> None:
 
 
 def _run(args) -> int:
+    from ..codegen.bundled import write_generated, write_model_sources
+    from ..codegen.generated_model import generate
+    from ..vehicle import load_vehicle
+
     if args.bundled:
         if args.name:
             raise ValueError("give either a vehicle NAME or --bundled, not both")

@@ -12,12 +12,7 @@ import sys
 from pathlib import Path
 
 from ..errors import AuvsymError
-from ..ident.log import MissionLog, parse_constants
-from ..ident.thrust import LAWS, fit_thrust_file
-from ..ident.trajectory import DEFAULT_NOISE, DEFAULT_STARTS, depth_error, identify
-from ..ident.variant import write_variant
-from ..sim.commands import read_log
-from ..vehicle import load_vehicle
+from ..ident.options import DEFAULT_NOISE, DEFAULT_STARTS, LAWS
 from ._common import FIGURE_SUFFIXES, Output, declare_files
 
 #: Exit code of a fit that is not to be trusted (nothing written).
@@ -92,6 +87,9 @@ def _refuse(command: str, what: str, problems: list[str]) -> int:
 
 
 def _fit_thrust(args) -> int:
+    from ..ident.thrust import fit_thrust_file
+    from ..ident.variant import write_variant
+
     if args.noise_abs is None and args.noise_rel:
         raise AuvsymError("--noise-rel needs --noise-abs (the absolute part of the noise model)")
     noise = None if args.noise_abs is None else (args.noise_abs, args.noise_rel)
@@ -125,6 +123,12 @@ def _window(text: str) -> tuple[float, float]:
 
 
 def _identify(args) -> int:
+    from ..ident.log import MissionLog, parse_constants
+    from ..ident.trajectory import depth_error, identify
+    from ..ident.variant import write_variant
+    from ..sim.commands import read_log
+    from ..vehicle import load_vehicle
+
     if not 0.0 < args.split <= 1.0:
         raise AuvsymError(f"--split must be in (0, 1], got {args.split}")
     if args.interval <= 0:

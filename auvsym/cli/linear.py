@@ -5,38 +5,19 @@ loop, robust verification in the simulator, gain schedules)."""
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import replace
 from pathlib import Path
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from .. import __version__
-from ..linear import (
-    ACTUATOR_SETS,
-    PidSpec,
-    TrimInfeasibleError,
-    authority_sweep,
-    controllability,
-    crossover_speed,
-    evaluate_gains,
-    linearize_sweep,
-    modes,
-    nonlinear_step,
-    seed_gains,
-    trim,
-    trim_sweep,
-    tune_pid,
-)
-from ..linear.analysis import mode_summary
-from ..linear.export import LINEAR_FORMATS, export_linear_models
-from ..linear.heading import heading_spec, tune_heading
-from ..linear.loop import AXES
-from ..linear.robust import DEFAULT_STEPS, verify_design
-from ..linear.tuning import noise_run
-from ..model import build_model
-from ..sim.autopilots import AutopilotConfig, write_autopilot
-from ..vehicle import load_vehicle
+from ..linear.options import ACTUATOR_SETS, AXES, LINEAR_FORMATS
 from ._common import Output, declare_files
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from ..linear import PidSpec
 
 #: Controllers of ``auvsym tune`` by axis (the first is the default).
 TUNE_CONTROLLERS = {"depth": ("vctt", "fins", "combined"), "heading": ("rudder", "hctt", "combined")}
@@ -124,13 +105,18 @@ def _common(p, actuators: bool = True) -> None:
 
 
 def _model(args):
+    from ..model import build_model
+    from ..vehicle import load_vehicle
+
     return build_model(load_vehicle(args.name), dof=args.dof)
 
 
 def _run_trim(args) -> int:
+    from ..linear import TrimInfeasibleError, trim
+
     model = _model(args)
     try:
-        op = trim(model, args.speed, args.depth, turn_rate=np.deg2rad(args.turn_rate), actuators=args.actuators)
+        op = trim(model, args.speed, args.depth, turn_rate=math.radians(args.turn_rate), actuators=args.actuators)
     except TrimInfeasibleError as exc:
         # A computed answer ("no trim exists"), not a failure: exit 1, distinct from bad input (2) and bugs (3).
         print(f"auvsym trim: infeasible: {exc}")
@@ -146,6 +132,8 @@ def _run_trim(args) -> int:
 
 def parse_speeds(text: str) -> np.ndarray:
     """``"START:STOP:STEP"`` (STOP included) or a single speed, as an array [m/s]."""
+    import numpy as np
+
     try:
         parts = [float(p) for p in text.split(":")]
     except ValueError:
@@ -161,12 +149,18 @@ def parse_speeds(text: str) -> np.ndarray:
 
 
 def _unstable_modes(sys) -> str:
+    from ..linear import modes
+
     names = [f"{m['name']} {m['eigenvalue'].real:+.3g}" for m in modes(sys)
              if m["eigenvalue"].real > 1e-9 and m["eigenvalue"].imag >= 0]
     return ", ".join(names) or "-"
 
 
 def _run_linearize(args) -> int:
+    from ..linear import authority_sweep, controllability, crossover_speed, linearize_sweep, modes, trim_sweep
+    from ..linear.analysis import mode_summary
+    from ..linear.export import export_linear_models
+
     speeds = parse_speeds(args.speeds)
     model = _model(args)
     ops = trim_sweep(model, speeds, args.depth, actuators=args.actuators, progress=True)
@@ -227,28 +221,29 @@ def _bode_points(text, ops):
         wanted = [float(v) for v in text.split(",")]
     except ValueError:
         raise ValueError(f"--bode-speeds {text!r}: expected comma-separated speeds in m/s, e.g. 0.3,1,2") from None
-    speeds = np.array([op.speed for op in ops])
-    return [ops[int(np.argmin(np.abs(speeds - u)))] for u in wanted]
+    return [min(ops, key=lambda op: abs(op.speed - u)) for u in wanted]
 
 
 # ---------------------------------------------------------------------------------------------- tune
 def _spec(args) -> PidSpec:
+    from ..linear import PidSpec, heading_spec
+
     heading = args.axis == "heading"
     if args.rate is not None and args.rate not in _RATES:
         raise ValueError(f"--rate {args.rate:g}: the simulator steps at 100 Hz, so the autopilot rate must be one of "
                          f"{', '.join(map(str, _RATES))} Hz")
-    noise = np.deg2rad(args.heading_noise) if heading else args.depth_noise
+    noise = math.radians(args.heading_noise) if heading else args.depth_noise
     other = args.depth_noise if heading else args.heading_noise
     if other:
         flag = "--depth-noise" if heading else "--heading-noise"
         raise ValueError(f"{flag} applies to the {'depth' if heading else 'heading'} axis; this is --axis {args.axis}")
-    if not 0 <= noise <= (np.pi / 2 if heading else 10.0):
+    if not 0 <= noise <= (math.pi / 2 if heading else 10.0):
         raise ValueError(f"--{'heading' if heading else 'depth'}-noise must be in [0, {90 if heading else 10}] "
                          f"{'deg' if heading else 'm'}")
     if not 0 < args.max_jitter <= 100:
         raise ValueError(f"--max-jitter {args.max_jitter:g}: expected a percentage in (0, 100]")
     base = heading_spec() if heading else PidSpec()
-    step = base.step if args.step is None else (np.deg2rad(args.step) if heading else args.step)
+    step = base.step if args.step is None else (math.radians(args.step) if heading else args.step)
     overshoot = (30.0 if args.speeds else 20.0) if args.overshoot is None else args.overshoot
     return PidSpec(phase_margin=args.pm, gain_margin=args.gm, overshoot=overshoot / 100.0, step=float(step),
                    settling_time=args.settling, rate=args.rate, delay=args.delay, noise=float(noise),
@@ -267,18 +262,23 @@ def _controller(args) -> str:
 
 def _check_steps(text: str | None, axis: str) -> list[float]:
     """Robust-verification steps in SI (m or rad) from the option (m or deg)."""
+    from ..linear.robust import DEFAULT_STEPS
+
     if text is None:
         return list(DEFAULT_STEPS[axis])
     try:
         steps = [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
         raise ValueError(f"--check-steps {text!r}: expected comma-separated steps, e.g. 0.5,2,5") from None
-    if any(not (np.isfinite(v) and v != 0) for v in steps):
+    if any(not (math.isfinite(v) and v != 0) for v in steps):
         raise ValueError(f"--check-steps {text!r}: each step must be a finite, non-zero change")
-    return [float(np.deg2rad(v)) if axis == "heading" else v for v in steps]
+    return [math.radians(v) if axis == "heading" else v for v in steps]
 
 
 def _run_tune(args) -> int:
+    from ..linear import tune_heading, tune_pid, verify_design
+    from ..sim.autopilots import write_autopilot
+
     spec = _spec(args)
     controller = _controller(args)
     if args.coefficient_sets < 0 or args.perturbation < 0:
@@ -327,6 +327,9 @@ def _run_tune(args) -> int:
 def _reference(model, axis, controller, design, spec):
     """The gains to compare with: the seed's Table 8.2 (VCTT), the table's placeholders (fins), the simulator's
     default rudder gains; None where there are none in the design's units."""
+    from ..linear import evaluate_gains, nonlinear_step, seed_gains
+    from ..sim.autopilots import AutopilotConfig
+
     op = design.op
     if axis == "depth" and controller in ("vctt", "fins"):
         label = "seed Table 8.2" if controller == "vctt" else "table (placeholder)"
@@ -344,7 +347,7 @@ def _jitter_label(design) -> tuple[str, float]:
     """The row label of the RMS jitter of a design's command and the factor from command units to the shown ones."""
     units = design.cmap.units
     if units == "rad":
-        return f"{design.controller} RMS jitter [deg]", float(np.rad2deg(1.0))
+        return f"{design.controller} RMS jitter [deg]", math.degrees(1.0)
     if units == "RPM":
         return "VCTT RMS jitter [RPM]", 1.0
     if units == "N":
@@ -353,15 +356,17 @@ def _jitter_label(design) -> tuple[str, float]:
 
 
 def _print_design(model, args, design, columns) -> None:
+    from ..linear.tuning import noise_run
+
     spec = design.spec
     heading = args.axis == "heading"
-    noise = (f"{np.rad2deg(spec.noise):g} deg heading" if heading else f"{spec.noise:g} m depth") + " sensor noise"
+    noise = (f"{math.degrees(spec.noise):g} deg heading" if heading else f"{spec.noise:g} m depth") + " sensor noise"
     out_unit = "rad" if heading else "m"
     print(f"{design.controller} {args.axis} autopilot at {design.speed:g} m/s, depth {design.op.depth:g} m: sampled "
           f"at {design.rate:g} Hz with {design.delay} sample(s) of computation delay, {noise} "
           f"(command units {design.units}; e = {'psi_ref - psi' if heading else 'z_ref - z'})")
     label, scale = _jitter_label(design)
-    step_text = f"{np.rad2deg(spec.step):g} deg" if heading else f"{spec.step:g} m"
+    step_text = f"{math.degrees(spec.step):g} deg" if heading else f"{spec.step:g} m"
     jitter_sim = {}
     if spec.noise > 0:
         for name, d in columns:
@@ -369,7 +374,9 @@ def _print_design(model, args, design, columns) -> None:
                 jitter_sim[name] = noise_run(model, d)["rms_command"]
 
     def fmt(value, form):
-        return "inf" if value == np.inf else ("-" if value is None or not np.isfinite(value) else form.format(value))
+        if value == math.inf:
+            return "inf"
+        return "-" if value is None or not math.isfinite(value) else form.format(value)
 
     rows = [("Kp", lambda d: f"{d.kp:.5g}"), ("Ki", lambda d: f"{d.ki:.5g}"), ("Kd", lambda d: f"{d.kd:.5g}"),
             ("Tf [s]", lambda d: f"{d.tf:.3g}")]
@@ -428,6 +435,7 @@ def _print_robust(reports, args) -> None:
 
 
 def _run_schedule(model, args, spec, controller) -> int:
+    from ..linear import heading_spec
     from ..linear.schedule import ScheduleSpec, tune_gain_schedule
 
     if args.axis != "depth":

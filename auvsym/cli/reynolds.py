@@ -4,10 +4,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
-from ..analysis.reynolds import plot_reynolds, reynolds_analysis
-from ..vehicle import load_vehicle
 from ._common import FIGURE_SUFFIXES, Output, declare_files, save_figure
 
 
@@ -23,6 +19,11 @@ def register(sub) -> None:
 
 
 def _run(args) -> int:
+    import numpy as np
+
+    from ..analysis.reynolds import plot_reynolds, reynolds_analysis
+    from ..vehicle import load_vehicle
+
     speeds = None
     if args.speeds:
         low, high, count = args.speeds

@@ -4,15 +4,14 @@ from __future__ import annotations
 
 import math
 
-from ..analysis.sensitivity import OUTCOMES, sensitivity
-from ..vehicle import load_vehicle
+from ..analysis.options import OUTCOME_NAMES
 
 
 def register(sub) -> None:
     parser = sub.add_parser("sensitivity", help="rank the coefficients by their effect on an outcome, "
                                                 "with each one's confidence")
     parser.add_argument("name", help="bundled vehicle name or vehicle TOML path")
-    parser.add_argument("--outcome", choices=tuple(OUTCOMES), default="steady_speed")
+    parser.add_argument("--outcome", choices=OUTCOME_NAMES, default="steady_speed")
     parser.add_argument("--rpm", type=float, default=1500.0, help="propeller speed [RPM] (default 1500)")
     parser.add_argument("--delta-s", type=float, default=0.0, metavar="DEG",
                         help="stern-plane angle [deg] for trim outcomes (default 0)")
@@ -26,6 +25,9 @@ def register(sub) -> None:
 
 
 def _run(args) -> int:
+    from ..analysis.sensitivity import sensitivity
+    from ..vehicle import load_vehicle
+
     if args.top < 1:
         raise ValueError(f"--top must be at least 1, got {args.top}")
     for name in ("rpm", "delta_s"):

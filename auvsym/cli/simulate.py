@@ -6,8 +6,6 @@ import json
 import sys
 from pathlib import Path
 
-from ..sim import load_mission, simulate
-from ..sim.autopilots import load_autopilot
 from ._common import Output, check_files, declare_files
 
 EXIT_INTERRUPTED = 130  # as auvsym.cli.main (and the shell) for Ctrl-C
@@ -30,6 +28,9 @@ def register(sub) -> None:
 
 
 def _run(args) -> int:
+    from ..sim import load_mission, simulate
+    from ..sim.autopilots import load_autopilot
+
     mission = load_mission(args.mission)
     check_files(args, {"mission's log": mission.log.path} if mission.log is not None else None)
     model = mission.build_model(args.vehicle)

@@ -24,6 +24,7 @@ from ..errors import AuvsymError
 from ..io import atomic_write_bytes, atomic_write_text
 from .binary import build_binary, fmi_header, platform_folder
 from .description import model_description
+from .options import KIND_CHOICES
 from .variables import DEFAULT_STEP, FmuVariables, fmu_variables
 from .wrapper import wrapper_source
 
@@ -32,8 +33,6 @@ if TYPE_CHECKING:
 
 __all__ = ["Fmu", "build_fmu", "export_fmu", "write_model_description", "KIND_CHOICES"]
 
-#: The ``kind`` argument: Model Exchange, Co-Simulation or both in one FMU.
-KIND_CHOICES = {"me": ("me",), "cs": ("cs",), "both": ("me", "cs")}
 _ZIP_TIME = (1980, 1, 1, 0, 0, 0)
 _GUID_PLACEHOLDER = "{00000000-0000-0000-0000-000000000000}"
 

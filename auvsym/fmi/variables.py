@@ -14,16 +14,12 @@ from typing import TYPE_CHECKING
 
 from ..actuators import actuator_set
 from ..errors import AuvsymError
+from .options import DEFAULT_STEP, STEP_NAME
 
 if TYPE_CHECKING:
     from ..model import Model
 
 __all__ = ["FmuVariable", "FmuVariables", "fmu_variables", "STEP_NAME", "DEFAULT_STEP"]
-
-#: Name of the co-simulation parameter that sets the fixed RK4 step inside ``fmi2DoStep``.
-STEP_NAME = "rk4_step"
-#: Its start value [s]: the step of the project's fixed-step simulations.
-DEFAULT_STEP = 0.01
 
 #: State name -> (description, units). Body velocities, NED position, Euler angles (Fossen's notation).
 _STATES = {

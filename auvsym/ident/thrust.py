@@ -41,6 +41,7 @@ from ..errors import AuvsymError
 from ..io import atomic_write_bytes
 from ..sim.commands import bounded_lines, finite_number
 from .diagnostics import variance_range
+from .options import LAWS, _Branch
 from .variant import FittedEntry
 
 __all__ = ["LAWS", "ThrustStandError", "BranchFit", "Offset", "LackOfFit", "ThrustFit", "read_thrust_csv",
@@ -53,19 +54,6 @@ MAX_THRUST_BYTES = 16 * 2**20
 #: Rows needed beyond the law's coefficients before the relative part of the noise is estimated.
 _NOISE_MODEL_ROWS = 8
 
-
-@dataclass(frozen=True)
-class _Branch:
-    key: str
-    direction: str  # "positive", "negative" or "both"
-    sign: float  # F = sign * k * n^2 on the branch (n|n| for "both")
-
-
-LAWS: dict[str, tuple[_Branch, ...]] = {
-    "propeller": (_Branch("c_prop", "both", 1.0),),
-    "ctt_vertical": (_Branch("k_down", "positive", 1.0), _Branch("k_up", "negative", -1.0)),
-    "ctt_horizontal": (_Branch("k_hctt", "both", 1.0),),
-}
 #: Laws whose stand data must contain both directions.
 _BOTH_DIRECTIONS = ("ctt_vertical", "ctt_horizontal")
 _ASYMMETRIC = (_Branch("k_pos", "positive", 1.0), _Branch("k_neg", "negative", -1.0))

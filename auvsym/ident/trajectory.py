@@ -59,16 +59,13 @@ from ..schema import schema
 from ..vehicle import Vehicle
 from .diagnostics import Gate, information_directions, marginal_std, prior_conflict, pseudo_covariance
 from .log import MissionLog
+from .options import DEFAULT_NOISE, DEFAULT_STARTS
 from .simulate import initial_state, input_matrix, rollout, rollout_with_resets
 from .variant import FittedEntry
 
 __all__ = ["Identification", "DepthError", "Optimum", "MultiStart", "identify", "depth_error", "physics_bounds",
            "start_box", "DEFAULT_NOISE", "DEFAULT_STARTS", "CONFLICT_LIMIT"]
 
-#: Default measurement noise (standard deviation) per measured state [m, rad, rad, m/s].
-DEFAULT_NOISE = {"z": 0.05, "theta": math.radians(0.5), "psi": math.radians(0.5), "u": 0.05}
-#: Local solves of :func:`identify` (the table values and a Latin hypercube of the rest).
-DEFAULT_STARTS = 8
 #: A prior-data conflict beyond this many standard deviations is named (and fails the fit's checks).
 CONFLICT_LIMIT = 3.0
 #: Coefficients with a sign fixed by physics: quadratic damping opposes motion; fin lift follows the

@@ -26,12 +26,10 @@ import numpy as np
 
 from ..io import atomic_write_bytes, atomic_write_text
 from .operating_point import OperatingPoint
+from .options import LINEAR_FORMATS
 from .state_space import SIGNAL_UNITS, signal_units
 
 __all__ = ["LINEAR_FORMATS", "linear_models_data", "export_linear_models"]
-
-#: File endings :func:`export_linear_models` writes.
-LINEAR_FORMATS = (".npz", ".mat", ".json")
 
 
 def linear_models_data(ops: Sequence[OperatingPoint], systems: Sequence[control.StateSpace]) -> dict:

@@ -39,6 +39,7 @@ import numpy as np
 from ..model import Model
 from ..plant import Plant
 from .operating_point import OperatingPoint
+from .options import AXES, Axis
 from .state_space import jacobian_function, linearize, with_units
 
 __all__ = ["AXES", "Axis", "CommandMap", "command_map", "axis_plant", "SampledLoop", "loop_margins",
@@ -49,53 +50,6 @@ NEGLIGIBLE_LOOP_GAIN = 1e-6
 #: Lowest frequency a discrete loop's margins are searched from [rad/s] (a period of 17 h).
 LOWEST_FREQUENCY = 1e-4
 
-
-@dataclass(frozen=True)
-class Axis:
-    """One autopilot axis.
-
-    Attributes
-    ----------
-    name : str
-        "depth" or "heading".
-    states : tuple of str
-        The linear model's states of the axis' plant.
-    output : str
-        The controlled state (``z`` [m] or ``psi`` [rad]).
-    feedback : tuple of str
-        States an LQI design feeds back besides the output (measured exactly, except ``noisy``).
-    noisy : tuple of str
-        Feedback states the sensor model adds noise to (pitch).
-    controllers : tuple of str
-        The command maps of the axis.
-    rate_setting : str
-        The :class:`~auvsym.sim.AutopilotConfig` field of the axis' sample rate.
-    noise_setting : str
-        The field of the output sensor's noise.
-    """
-
-    name: str
-    states: tuple[str, ...]
-    output: str
-    feedback: tuple[str, ...]
-    noisy: tuple[str, ...]
-    controllers: tuple[str, ...]
-    rate_setting: str
-    noise_setting: str
-
-    @property
-    def output_units(self) -> str:
-        """Units of the controlled output."""
-        return "m" if self.name == "depth" else "rad"
-
-
-#: The two axes by name.
-AXES = MappingProxyType({
-    "depth": Axis("depth", ("w", "q", "z", "theta"), "z", ("w", "q", "theta"), ("theta",), ("fins", "vctt", "combined"),
-                  "depth_rate", "depth_noise"),
-    "heading": Axis("heading", ("v", "r", "psi"), "psi", ("v", "r"), (), ("rudder", "hctt", "combined"),
-                    "heading_rate", "heading_noise"),
-})
 
 #: Simulator loop -> (actuator, sign of the actuator per unit loop output).
 _LOOP_ACTUATORS = {"dive": (("delta_s", 1.0),), "vctt": (("n_vctt_fwd", 1.0), ("n_vctt_aft", 1.0)),

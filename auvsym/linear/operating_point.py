@@ -21,15 +21,10 @@ from numpy.typing import ArrayLike
 from ..errors import AuvsymError
 from ..model import Model
 from ..plant import Plant
+from .options import ACTUATOR_SETS
 
 __all__ = ["ACTUATOR_SETS", "OperatingPoint", "TrimInfeasibleError", "trim", "trim_sweep"]
 
-#: Which actuators trim may move besides the propeller (the others are held at zero).
-ACTUATOR_SETS = {
-    "fins": ("delta_s", "delta_r"),
-    "ctt": ("n_vctt_fwd", "n_vctt_aft", "n_hctt_fwd", "n_hctt_aft"),
-    "both": ("delta_s", "delta_r", "n_vctt_fwd", "n_vctt_aft", "n_hctt_fwd", "n_hctt_aft"),
-}
 #: Pitch is kept away from the Euler singularity; no REMUS trim comes near it.
 _PITCH_LIMIT = np.deg2rad(60.0)
 #: Residual (max |x_dot| over the held states) above which a trim is declared infeasible.
