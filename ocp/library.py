@@ -44,7 +44,7 @@ from .scenario import Scenario
 from .solve import Solution, Solver
 from .study import StudyOptions, case_conditions, sample_cases
 
-__all__ = ["FEATURES", "LIBRARY_VERSION", "LibraryError", "PlanLibrary", "WarmStart", "build_library",
+__all__ = ["FEATURES", "LIBRARY_VERSION", "WARM_RADIUS", "build_command", "use_command", "LibraryError", "PlanLibrary", "WarmStart", "build_library",
            "default_path", "library_key", "load_library", "solve_from_library", "start_features", "warm_start"]
 
 #: The start features a request is compared by (:func:`start_features`).
@@ -54,6 +54,11 @@ LIBRARY_VERSION = 1
 #: The smallest span a feature is normalised by (a factor the library does not vary, e.g. the bearing in
 #: 3DOF): [m, rad, rad, m, m/s, m/s, m/s]
 _MIN_SPAN = np.array([1.0, math.radians(5), math.radians(5), 0.5, 0.1, 0.05, 0.05])
+#: Largest normalised distance of the nearest plan for a warm re-solve (IPOPT's warm-start options and the
+#: nearest plan's multipliers); farther, the shifted plan is only a primal guess. Measured on the
+#: vertical-plane scenario (N = 30, 4 plans): at 0.47-0.56 the warm re-solve took 11-12 iterations (cold
+#: from the autopilot 29-49), at 0.97 it took 119 to another local optimum (+2.4e-3), the primal guess 39.
+WARM_RADIUS = 0.75
 _SECTIONS = ("dock", "funnel", "hull", "corridor", "model", "terminal", "limits", "objective", "time",
              "discretisation")
 _SOLVERS: dict = {}
@@ -167,6 +172,10 @@ class WarmStart:
         The plans blended (nearest first).
     lookup_time : float
         CPU time of the lookup and the shift [s].
+    features : numpy.ndarray, shape (7,)
+        The nearest plan's start features (:data:`FEATURES`).
+    plans : int
+        Plans in the library.
     """
 
     guess: Solution
@@ -174,6 +183,8 @@ class WarmStart:
     distance: float
     neighbours: np.ndarray
     lookup_time: float
+    features: np.ndarray
+    plans: int
 
 
 def library_key(problem: DockingProblem) -> str:
@@ -183,8 +194,8 @@ def library_key(problem: DockingProblem) -> str:
     ----------
     problem : DockingProblem
         Supplies the vehicle's parameter values (``model.param_names``, ``params``), the model's options,
-        the scenario's sections other than ``initial`` and ``current``, the funnel form, the
-        transcription and ``N``.
+        the scenario's sections other than ``initial`` and ``current`` (and its ``discretisation.intervals``:
+        ``N`` is the problem's), the funnel form, the transcription and ``N``.
 
     Returns
     -------
@@ -196,7 +207,8 @@ def library_key(problem: DockingProblem) -> str:
         "version": LIBRARY_VERSION, "vehicle": problem.vehicle.name,
         "params": dict(zip(problem.model.param_names, (float(v).hex() for v in problem.params), strict=True)),
         "model": repr(problem.model.options), "dof": scenario.dof,
-        "scenario": {name: getattr(scenario, name) for name in _SECTIONS},
+        "scenario": {name: getattr(scenario, name) for name in _SECTIONS if name != "discretisation"},
+        "discretisation": {k: v for k, v in scenario.discretisation.items() if k != "intervals"},
         "funnel": problem.funnel, "soft": problem.soft, "point": problem.point,
         "transcription": problem.transcription, "N": problem.N, "size": problem.layout.size,
         "ng": int(problem.lbg.size),
@@ -454,12 +466,13 @@ def warm_start(problem: DockingProblem, library: PlanLibrary, x0: np.ndarray, cu
     nearest = int(order[0])
     guess = _solution(problem, blend, library.lam_g[nearest].copy(), library.lam_x[nearest].copy(), current)
     return WarmStart(guess=guess, nearest=nearest, distance=float(distance[nearest]), neighbours=order,
-                     lookup_time=time.process_time() - start)
+                     lookup_time=time.process_time() - start, features=library.features[nearest].copy(),
+                     plans=len(library))
 
 
 def solve_from_library(scenario: Scenario, library: PlanLibrary | str | Path | None = None,
                        x0: np.ndarray | None = None, current: np.ndarray | None = None, neighbours: int = 1,
-                       warm: bool = True) -> tuple[Plan, WarmStart]:
+                       warm: bool = True, warm_radius: float = WARM_RADIUS) -> tuple[Plan, WarmStart]:
     """Plan a request warm-started from a library, falling back to the robust path if the re-solve fails.
 
     Parameters
@@ -475,8 +488,11 @@ def solve_from_library(scenario: Scenario, library: PlanLibrary | str | Path | N
     neighbours : int
         Plans blended into the warm start (:func:`warm_start`).
     warm : bool
-        Re-solve with IPOPT's warm-start options and the nearest plan's multipliers (default); False:
-        its cold options from the shifted plan.
+        Re-solve with IPOPT's warm-start options (a small initial barrier parameter) and the nearest
+        plan's multipliers (default) when the nearest plan is within ``warm_radius``; otherwise, or with
+        False, IPOPT's cold options from the shifted plan (its primal only).
+    warm_radius : float
+        Largest normalised distance of a warm re-solve (:data:`WARM_RADIUS`).
 
     Returns
     -------
@@ -506,6 +522,7 @@ def solve_from_library(scenario: Scenario, library: PlanLibrary | str | Path | N
     x0 = problem.initial_state() if x0 is None else np.asarray(x0, float)
     current = problem.current() if current is None else np.asarray(current, float)
     ws = warm_start(problem, library, x0, current, neighbours)
+    warm = warm and ws.distance <= warm_radius
     solution = _warm_solver(problem, warm).solve(ws.guess if warm else ws.guess.w, x0=x0, current=current,
                                                  check=False)
     label = f"keep-out funnel, N = {problem.N}, from library plan {ws.nearest} (distance {ws.distance:.3f})"
@@ -515,3 +532,52 @@ def solve_from_library(scenario: Scenario, library: PlanLibrary | str | Path | N
     fallback = plan(scenario, x0, current)
     return Plan(fallback.problem, fallback.solution, fallback.verdict, fallback.reasons,
                 attempts + fallback.attempts), ws
+
+
+def build_command(scenario: Scenario, plans: int = 40, guard: float | None = 120.0) -> int:
+    """``auvsym dock SCENARIO --library build``: build and store the scenario's library, with a progress bar.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    plans : int
+        Starts to draw.
+    guard : float or None
+        Wall-clock limit [s] of every solver call.
+
+    Returns
+    -------
+    int
+        Exit status (0).
+    """
+    start = time.perf_counter()
+    library = build_library(scenario, plans, guard=guard, progress=True)
+    print(f"plan library of {scenario.name!r}: {len(library)} of {plans} starts planned on N = {library.N} in "
+          f"{time.perf_counter() - start:.0f} s; wrote {default_path(scenario)} (hash {library.key[:12]})")
+    return 0
+
+
+def use_command(scenario: Scenario) -> Plan:
+    """``auvsym dock SCENARIO --library use``: the scenario's start planned from its library; prints one
+    line naming the plan used and its distance.
+
+    Parameters
+    ----------
+    scenario : Scenario
+
+    Returns
+    -------
+    Plan
+
+    Raises
+    ------
+    LibraryError
+        The library is missing or was built for another vehicle, scenario or horizon.
+    """
+    result, ws = solve_from_library(scenario)
+    first = result.attempts[0]
+    names = ", ".join(f"{name} {value:.3g}" for name, value in zip(FEATURES, ws.features, strict=True))
+    print(f"library: warm start from plan {ws.nearest} of {ws.plans} at normalised distance {ws.distance:.3f} "
+          f"(its start: {names}); re-solve {first.status}, {first.iterations} iterations, {first.time:.3f} s "
+          f"(lookup {ws.lookup_time * 1e3:.1f} ms)")
+    return result

@@ -22,6 +22,12 @@ def register(sub) -> None:
     dock.add_argument("--guard", metavar="SECONDS", type=float, default=120.0,
                       help="wall-clock limit of every solver call; a solver that runs into it hands the attempt "
                            "to the other solver (default 120)")
+    dock.add_argument("--library", choices=("build", "use"), default=None,
+                      help="plan library for warm starts (ocp.library): 'build' plans --library-plans starts of "
+                           "the capture study's sampler and stores them in the cache folder; 'use' plans the "
+                           "scenario's start warm-started from its nearest stored plan")
+    dock.add_argument("--library-plans", metavar="COUNT", type=int, default=40,
+                      help="starts planned by --library build (default 40)")
     dock.set_defaults(run=_dock)
     declare_files(dock, inputs=("scenario",),
                   outputs=(Output("plot", folder=True),
@@ -59,8 +65,17 @@ def _dock(args) -> int:
     if args.transcription:
         scenario = scenario.with_changes(discretisation={"transcription": args.transcription})
     print(f"scenario {scenario.name}: {scenario.description}")
+    if args.library == "build":
+        from auvsym.ocp.library import build_command
+
+        return build_command(scenario, args.library_plans, args.guard)
     start = time.perf_counter()
-    result = plan(scenario, solver=args.solver, guard=args.guard)
+    if args.library == "use":
+        from auvsym.ocp.library import use_command
+
+        result = use_command(scenario)
+    else:
+        result = plan(scenario, solver=args.solver, guard=args.guard)
     if result.verdict == "impossible":
         raise AuvsymError(result.message())
     for attempt in result.attempts:
