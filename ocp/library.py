@@ -44,8 +44,9 @@ from .scenario import Scenario
 from .solve import Solution, Solver
 from .study import StudyOptions, case_conditions, sample_cases
 
-__all__ = ["FEATURES", "LIBRARY_VERSION", "WARM_RADIUS", "build_command", "use_command", "LibraryError", "PlanLibrary", "WarmStart", "build_library",
-           "default_path", "library_key", "load_library", "solve_from_library", "start_features", "warm_start"]
+__all__ = ["FEATURES", "LIBRARY_VERSION", "WARM_RADIUS", "LibraryError", "PlanLibrary", "WarmStart",
+           "build_command", "build_library", "default_path", "library_key", "load_library", "solve_from_library",
+           "start_features", "use_command", "warm_start"]
 
 #: The start features a request is compared by (:func:`start_features`).
 FEATURES = ("range", "bearing", "heading", "depth_offset", "speed", "current_along", "current_across")
