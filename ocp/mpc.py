@@ -40,7 +40,8 @@ __all__ = ["run_mpc"]
 def run_mpc(problem: DockingProblem, solution: Solution, plant: Truth | None = None, period: float = 1.0,
             solver: str = "ipopt", heading_limit: float = math.radians(5), min_horizon: float | None = None,
             real_time: bool = False, mpc_problem: DockingProblem | None = None, estimate_current: bool = True,
-            noise_seed: int = 0) -> tuple[DockingOutcome, list[float], list[int], list[bool]]:
+            noise_seed: int = 0, rti: RealTimeIteration | None = None
+            ) -> tuple[DockingOutcome, list[float], list[int], list[bool]]:
     """Receding-horizon MPC: every ``period`` s re-solve from the measured state (actuators fixed to their
     current values) in the estimated current (module docstring; or, with ``estimate_current`` False, the
     plant's true current handed over), warm-started from the previous solution, and apply its rates
@@ -78,6 +79,9 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Truth | None = N
         Re-plan in the current estimated from the measured motion (default), not the true one.
     noise_seed : int
         Seed of the navigation noise the estimator sees (:data:`auvsym.ocp.estimation.MEASUREMENT_STD`).
+    rti : RealTimeIteration, optional
+        The real-time iteration to use with ``real_time`` (default: built here on the re-planning
+        problem); pass one to read its phase times afterwards (:meth:`RealTimeIteration.phase_medians`).
 
     Returns
     -------
@@ -97,7 +101,10 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Truth | None = N
         raise ValueError("mpc_problem must be the same vehicle model and dock as problem (another grid)")
     warm = None  # the re-solving solver, built when first needed
     # the real-time iteration's QP keeps the constraints hard; when it fails, the soft re-solve takes over
-    rti = RealTimeIteration(problem if mpc_problem is None else mpc_problem) if real_time else None
+    if real_time and rti is None:
+        rti = RealTimeIteration(problem if mpc_problem is None else mpc_problem)
+    elif not real_time:
+        rti = None
     plan, grid = solution, problem  # the problem whose grid the flown plan is on
     X = solution.X[0].copy()
     times, states = [np.zeros(1)], [X[None, :]]
@@ -127,7 +134,9 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Truth | None = N
         estimates.append(current)
         shifted, grid = resampled(replanning, plan, steps * h), replanning
         nx = problem.dyn.nx
-        step = rti.step(shifted.w, shifted.w, X[:nx], X[nx:], current, shifted.T) if real_time else None
+        # the preparation (linearisation, QP data), then the feedback (the measurement, one QP solve)
+        step = (rti.feedback(rti.prepare(shifted.w, shifted.w, current), X[:nx], X[nx:], shifted.T) if real_time
+                else None)
         if step is not None and step.success:
             plan = _plan(replanning, shifted, step.w, step.time, step.qp_iterations)
         else:

@@ -13,6 +13,13 @@ The QP is solved by HPIPM (CasADi's ``conic`` interface), a Riccati-based interi
 exploits the stage structure. It is laid out as HPIPM requires: variables ``[x_0 u_0 ... x_N]`` with
 ``x_k = [X_k; T_k]``, ``u_k = adot_k``; constraints ``[gap_0 path_0 gap_1 path_1 ... path_N]`` with
 ``-I`` on the next state. Shooting transcription only (collocation states would be QP controls).
+
+Each iteration has two phases, as acados runs them: the **preparation** (:meth:`RealTimeIteration.prepare`:
+linearise at the shifted iterate, i.e. the compiled stage Jacobians, and assemble the QP data), done
+before the next measurement arrives; and the **feedback** (:meth:`RealTimeIteration.feedback`: insert the
+measured state, the present actuators and the remaining time, which enter the QP only as the bounds of
+the first node, and solve the QP once), the only delay between a measurement and the new controls.
+:meth:`RealTimeIteration.step` runs both, one after the other: the same iterates as one combined QP.
 """
 
 from __future__ import annotations
@@ -27,7 +34,7 @@ from .derivatives import compiled_stage_derivatives, stage_jacobian_rows
 from .problem import DockingProblem
 from .verify import tracking_weights
 
-__all__ = ["RealTimeIteration", "RTIStep"]
+__all__ = ["RealTimeIteration", "RTIStep", "PreparedQP"]
 
 _REGULARISATION = 1e-6  # on the final-time entries, which carry no weight (T is fixed by a bound)
 _QP_INFINITY = 1e4  # HPIPM sees bounds as numbers: +-1e4 on a step is unbounded here, and keeps it well scaled
@@ -44,7 +51,7 @@ class RTIStep:
     w : numpy.ndarray
         The new decision vector (see :class:`auvsym.ocp.layout.StageLayout`).
     time : float
-        Wall time of the iteration: QP data (compiled derivatives) and QP solve [s].
+        Wall time of the iteration [s]: preparation, feedback and the gap check of the new iterate.
     qp_iterations : int
         HPIPM's interior-point iterations.
     success : bool
@@ -53,6 +60,10 @@ class RTIStep:
         HPIPM's return status.
     step : float
         Largest entry of the step, in the decision vector's units.
+    preparation_time : float
+        Wall time of the preparation phase [s] (linearisation and QP data, before the measurement).
+    feedback_time : float
+        Wall time of the feedback phase [s] (the measurement inserted, one HPIPM solve).
     """
 
     w: np.ndarray
@@ -61,6 +72,31 @@ class RTIStep:
     success: bool
     status: str
     step: float
+    preparation_time: float = 0.0
+    feedback_time: float = 0.0
+
+
+@dataclass(frozen=True)
+class PreparedQP:
+    """The QP of one real-time iteration before the measurement (:meth:`RealTimeIteration.prepare`).
+
+    Attributes
+    ----------
+    w : numpy.ndarray, shape (layout.size,)
+        The linearisation point.
+    current : numpy.ndarray, shape (nc,)
+        The current [m/s] it was linearised in.
+    data : dict of casadi.DM
+        HPIPM's ``g``, ``a``, ``lba``, ``uba`` and the variable bounds ``lbx``, ``ubx`` without the first
+        node's (set by the feedback).
+    time : float
+        Wall time of the preparation [s].
+    """
+
+    w: np.ndarray
+    current: np.ndarray
+    data: dict
+    time: float
 
 
 class RealTimeIteration:
@@ -77,6 +113,13 @@ class RealTimeIteration:
         Largest dynamics gap (nonlinear, at the new iterate; m, rad, m/s, scaled actuator units) of a
         step that counts as a success: a converged QP whose linearisation was poor is refused rather
         than flown.
+
+    Attributes
+    ----------
+    problem : DockingProblem
+    max_gap : float
+    phase_times : list of tuple of float
+        ``(preparation, feedback)`` wall times [s] of every feedback phase run (:meth:`phase_medians`).
     """
 
     def __init__(self, problem: DockingProblem, Q: np.ndarray | None = None, R: np.ndarray | None = None,
@@ -141,10 +184,89 @@ class RealTimeIteration:
                    "error_on_fail": False, "inf": _QP_INFINITY,
                    "hpipm": {"mode": "speed_abs", "iter_max": _QP_ITERATIONS}}
         self._qp = ca.conic("dock_rti_qp", "hpipm", {"h": hessian.sparsity(), "a": A.sparsity()}, options)
+        self.phase_times: list[tuple[float, float]] = []
+
+    def phase_medians(self) -> dict[str, float]:
+        """Median wall times [s] of the phases of the iterations run so far (:attr:`phase_times`).
+
+        Returns
+        -------
+        dict
+            ``{"preparation": ..., "feedback": ..., "iterations": count}`` (NaN times before the first).
+        """
+        times = np.array(self.phase_times).reshape(-1, 2)
+        if not times.size:
+            return {"preparation": float("nan"), "feedback": float("nan"), "iterations": 0}
+        return {"preparation": float(np.median(times[:, 0])), "feedback": float(np.median(times[:, 1])),
+                "iterations": len(times)}
+
+    def prepare(self, w: np.ndarray, reference: np.ndarray, current: np.ndarray) -> PreparedQP:
+        """The preparation phase: linearise at ``w`` and assemble the QP, before the measurement.
+
+        Parameters
+        ----------
+        w : numpy.ndarray, shape (layout.size,)
+            The linearisation point: the previous iterate, shifted to the present.
+        reference : numpy.ndarray, shape (layout.size,)
+            The plan to track, shifted to the present (often the same as ``w``).
+        current : numpy.ndarray, shape (nc,)
+            Ocean current [m/s] (NED) to linearise in (the latest estimate).
+
+        Returns
+        -------
+        PreparedQP
+        """
+        start = time.perf_counter()
+        w = np.asarray(w, float)
+        nX = self.problem.layout.nX
+        # the first node's values are placeholders (its bounds become 0, and are set by the feedback)
+        data = self._data(w, reference, w[:self.problem.dyn.nx], w[self.problem.dyn.nx:nX], current, w[nX])
+        data = dict(zip(("g", "a", "lba", "uba", "lbx", "ubx"), data, strict=True))
+        data["lbx"], data["ubx"] = np.array(data["lbx"]).ravel(), np.array(data["ubx"]).ravel()
+        return PreparedQP(w=w, current=np.asarray(current, float), data=data, time=time.perf_counter() - start)
+
+    def feedback(self, prepared: PreparedQP, x0: np.ndarray, a0: np.ndarray, T: float) -> RTIStep:
+        """The feedback phase: insert the measurement into a prepared QP and solve it once (HPIPM).
+
+        Parameters
+        ----------
+        prepared : PreparedQP
+            From :meth:`prepare`.
+        x0 : numpy.ndarray, shape (nx,)
+            Measured reduced state (NED, body velocities).
+        a0 : numpy.ndarray, shape (na,)
+            Present actuator values (scaled units).
+        T : float
+            Remaining time to the dock [s] (fixed in this step).
+
+        Returns
+        -------
+        RTIStep
+            ``time`` counts the preparation, this phase and the gap check of the new iterate.
+        """
+        start = time.perf_counter()
+        w = prepared.w
+        first = self.problem.layout.nX + 1
+        fixed = np.concatenate([np.asarray(x0, float), np.asarray(a0, float), [float(T)]]) - w[:first]
+        lbx, ubx = prepared.data["lbx"].copy(), prepared.data["ubx"].copy()
+        lbx[:first] = ubx[:first] = fixed
+        result = self._qp(h=self._hessian, g=prepared.data["g"], a=prepared.data["a"], lba=prepared.data["lba"],
+                          uba=prepared.data["uba"], lbx=lbx, ubx=ubx)
+        step = np.array(result["x"]).ravel()
+        stats = self._qp.stats()
+        w_next = w + step
+        feedback = time.perf_counter() - start
+        self.phase_times.append((prepared.time, feedback))
+        success = bool(stats.get("success")) and np.all(np.isfinite(w_next)) \
+            and float(self._max_gap(w_next, prepared.current)) <= self.max_gap
+        return RTIStep(w=w_next, time=prepared.time + time.perf_counter() - start,
+                       qp_iterations=int(stats.get("iter_count", -1)), success=bool(success),
+                       status=str(stats.get("return_status", "")), step=float(np.max(np.abs(step))),
+                       preparation_time=prepared.time, feedback_time=feedback)
 
     def step(self, w: np.ndarray, reference: np.ndarray, x0: np.ndarray, a0: np.ndarray, current: np.ndarray,
              T: float) -> RTIStep:
-        """One real-time iteration from the decision vector ``w``.
+        """One real-time iteration from the decision vector ``w``: :meth:`prepare`, then :meth:`feedback`.
 
         Parameters
         ----------
@@ -165,14 +287,4 @@ class RealTimeIteration:
         -------
         RTIStep
         """
-        start = time.perf_counter()
-        data = self._data(w, reference, x0, a0, current, T)
-        result = self._qp(h=self._hessian, **dict(zip(("g", "a", "lba", "uba", "lbx", "ubx"), data, strict=True)))
-        step = np.array(result["x"]).ravel()
-        stats = self._qp.stats()
-        w_next = np.asarray(w, float) + step
-        success = bool(stats.get("success")) and np.all(np.isfinite(w_next)) \
-            and float(self._max_gap(w_next, current)) <= self.max_gap
-        return RTIStep(w=w_next, time=time.perf_counter() - start, qp_iterations=int(stats.get("iter_count", -1)),
-                       success=bool(success), status=str(stats.get("return_status", "")),
-                       step=float(np.max(np.abs(step))))
+        return self.feedback(self.prepare(w, reference, current), x0, a0, T)

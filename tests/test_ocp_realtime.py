@@ -87,3 +87,24 @@ def test_the_real_time_mpc_may_replan_on_a_coarser_grid_than_the_plan(planned):
     moved = ocp.DockingProblem(problem.scenario.with_changes(dock={"depth": 12.0}), intervals=20)
     with pytest.raises(ValueError, match="same vehicle model and dock"):
         mpc.run_mpc(problem, solution, plant, real_time=True, mpc_problem=moved)
+
+
+def test_the_preparation_and_feedback_phases_give_the_iterate_of_one_combined_qp(planned):
+    problem, solution, rti = planned
+    nx = problem.dyn.nx
+    prepared = rti.prepare(solution.w, solution.w, solution.current)  # before the measurement
+    for dz in (0.05, -0.03):  # one preparation serves any measurement
+        x0, a0 = _offset_start(problem, solution, dz)
+        split = rti.feedback(prepared, x0, a0, solution.T)
+        # the iteration as one QP, its data built with the measurement in it
+        data = dict(zip(("g", "a", "lba", "uba", "lbx", "ubx"),
+                        rti._data(solution.w, solution.w, x0, a0, solution.current, solution.T), strict=True))
+        combined = solution.w + np.array(rti._qp(h=rti._hessian, **data)["x"]).ravel()
+        np.testing.assert_allclose(split.w, combined, rtol=0, atol=1e-12)
+        assert split.success and split.step > 0
+        np.testing.assert_allclose(split.w[:nx], x0, atol=1e-8)
+        assert split.preparation_time == prepared.time and split.feedback_time > 0
+        assert split.time >= split.preparation_time + split.feedback_time
+    np.testing.assert_array_equal(rti.step(solution.w, solution.w, x0, a0, solution.current, solution.T).w, split.w)
+    medians = rti.phase_medians()
+    assert medians["iterations"] == len(rti.phase_times) >= 3 and medians["feedback"] > 0
