@@ -14,8 +14,11 @@ Hessian with its limited-memory (L-BFGS) approximation on D2 in the same run. "D
 (``D5_RUNS`` runs, default 40, on ``D5_WORKERS`` processes, default 2) and writes
 ``dock_study_bench.csv`` and its capture map. "S10" runs the ten perturbed scenarios of
 ``benchmarks/dock_scenarios`` (issue 20) through ``auvsym dock`` and prints each one's verdict,
-clearance and wall time against its solver guard. Run: ``PYTHONPATH=. python benchmarks/bench_ocp.py [D1
-D2 H D5 S10 ...]``.
+clearance and wall time against its solver guard. "I19" prints issue 19's figures in one run: D1/D2 at
+N = 100 cold (IPOPT, FATROP), warm, from a plan library (ocp.library; two new starts not in it, each against
+its own cold IPOPT solve), the RTI's preparation and feedback medians, every time's ratio to the CasADi-VM
+baseline measured in the same run, and the machine load (os.getloadavg). Run:
+``PYTHONPATH=. python benchmarks/bench_ocp.py [D1 D2 H D5 S10 I19 ...]``.
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ import numpy as np
 
 from auvsym import ocp
 from auvsym.ocp.derivatives import nlp_derivatives
-from auvsym.ocp.guess import straight_line_guess
+from auvsym.ocp.guess import autopilot_guess, straight_line_guess
 from auvsym.ocp.mpc import run_mpc
 from auvsym.ocp.verify import make_truth, track_tvlqr
 
@@ -184,7 +187,118 @@ def ten_scenarios(guard=120.0):
     print(f"S10: {solved}/10 solved through auvsym dock")
 
 
+#: The start box of the benchmark's plan libraries (around the D1/D2 start: 40 m out, 11 deg off the axis,
+#: 20 deg heading error, 1.5 m/s), and the plans each holds.
+LIBRARY_OPTIONS = dict(range=(35.0, 45.0), bearing_deg=15.0, heading_deg=25.0, depth_offset=3.0, speed=(1.2, 1.8),
+                       current_speed=0.0)
+LIBRARY_PLANS = 12
+
+
+def _load():
+    return "load average {:.2f} / {:.2f} / {:.2f} (1/5/15 min, 2 shared cores)".format(*os.getloadavg())
+
+
+def _timed(call, *args, **kwargs):
+    """``call(*args, **kwargs)`` with its CPU and wall times [s]."""
+    cpu, wall = time.process_time(), time.perf_counter()
+    result = call(*args, **kwargs)
+    return result, time.process_time() - cpu, time.perf_counter() - wall
+
+
+def _library(tag, scenario, problem):
+    """The benchmark's library of ``scenario`` on ``problem``'s N: loaded from the cache if built for the same
+    problem hash, else built (its build time printed)."""
+    from auvsym.codegen.cache import cache_dir
+    from auvsym.ocp import library
+    from auvsym.ocp.study import StudyOptions
+
+    path = cache_dir() / "plans" / f"bench_ocp_{tag}.npz"
+    try:
+        lib = library.load_library(path, problem)
+        print(f"{'':32s} library: {len(lib)} plans loaded from {path}")
+    except library.LibraryError:
+        start = time.perf_counter()
+        lib = library.build_library(scenario, LIBRARY_PLANS, seed=0, options=StudyOptions(**LIBRARY_OPTIONS),
+                                    intervals=problem.N, path=path)
+        print(f"{'':32s} library: built {len(lib)} of {LIBRARY_PLANS} plans in {time.perf_counter() - start:.0f} s "
+              f"(wall), box {LIBRARY_OPTIONS}")
+    return lib
+
+
+def issue19(cases=None):
+    """Issue 19 in one run: D1/D2 at N = 100 (or ``cases``, (name, scenario) pairs), cold IPOPT and FATROP, warm,
+    from the plan library (new starts not in it), the RTI phases, the ratio to the CasADi-VM baseline of the
+    same run, and the machine load."""
+    from auvsym.ocp import library
+    from auvsym.ocp.realtime import RealTimeIteration
+    from auvsym.ocp.study import StudyOptions, case_conditions, sample_cases
+    from auvsym.ocp.verify import resampled
+
+    print(f"I19 start: {_load()}")
+    if cases is None:
+        cases = [(name, scenario) for name, scenario in problems() if name.startswith(("D1", "D2 descend"))]
+    for name, scenario in cases:
+        tag = name.split()[0]
+        problem = library._problem(scenario)  # the problem (and compiled derivatives) the library path uses
+        nlp_derivatives(problem)
+        ipopt, fatrop = ocp.Solver(problem, "ipopt"), ocp.Solver(problem, "fatrop")
+        guess, guess_cpu, _ = _timed(autopilot_guess, problem)
+        cold, cold_cpu, _ = _timed(ipopt.solve, guess, check=False)
+        fat, fat_cpu, _ = _timed(fatrop.solve, guess, check=False)
+        warm, warm_cpu, _ = _timed(ocp.Solver(problem, "ipopt", warm=True).solve, cold, check=False)
+        base_solver = ocp.Solver(problem, "ipopt", options=BASELINE_OPTIONS, derivatives="casadi")
+        base, base_cpu, _ = _timed(base_solver.solve, straight_line_guess(problem), check=False)
+        print(f"I19 {name} (N = {problem.N}), {_load()}")
+        print(f"    autopilot guess {guess_cpu:.2f} s CPU (not in the solve times below)")
+        for label, sol, cpu in (("cold IPOPT", cold, cold_cpu), ("cold FATROP", fat, fat_cpu),
+                                ("warm IPOPT (from its optimum)", warm, warm_cpu),
+                                ("CasADi-VM baseline (IPOPT defaults, straight line)", base, base_cpu)):
+            print(f"    {label:52s} {cpu:6.2f} s CPU / {sol.solve_time:6.2f} s wall, {sol.iterations:3d} it, "
+                  f"{sol.status}, cost {sol.cost:.6f} -> baseline / this = {base_cpu / cpu:6.1f}x (CPU)")
+        lib = _library(tag, scenario, problem)
+        library._warm_solver(problem)  # built once per process, as the cold solver above
+        options = StudyOptions(**LIBRARY_OPTIONS)
+        for case in sample_cases(scenario, 2, seed=1000, options=options):  # starts not in the library
+            x0, current = case_conditions(problem, case, options)
+            request, request_cpu, _ = _timed(ipopt.solve, x0=x0, current=current, check=False)
+            (planned, start), lib_cpu, lib_wall = _timed(library.solve_from_library, scenario, lib, x0, current)
+            sol = planned.solution
+            rel = abs(sol.cost - request.cost) / abs(request.cost)
+            print(f"    new start (range {case['range']:.1f} m, bearing {math.degrees(case['bearing']):+.0f} deg, "
+                  f"heading {math.degrees(case['heading']):+.0f} deg, depth {case['depth_offset']:+.1f} m, speed "
+                  f"{case['speed']:.2f} m/s): nearest plan {start.nearest} at normalised distance {start.distance:.3f}")
+            print(f"      from the library: {lib_cpu:6.2f} s CPU / {lib_wall:6.2f} s wall with the lookup "
+                  f"({start.lookup_time * 1e3:.1f} ms), {planned.iterations} it, attempts "
+                  f"{[a.label.split(', ')[-1] + ': ' + a.status for a in planned.attempts]}, cost {sol.cost:.6f}")
+            print(f"      cold IPOPT (autopilot guess, guess included): {request_cpu:6.2f} s CPU, "
+                  f"{request.iterations} it, {request.status}, cost {request.cost:.6f}; |relative cost "
+                  f"difference| {rel:.1e}; baseline / library = {base_cpu / lib_cpu:.1f}x (CPU)")
+        # RTI: one iteration per sample from the shifted optimum, the measurement 5 cm / 0.5 deg off
+        rti = RealTimeIteration(problem)
+        nx = problem.dyn.nx
+        for k in range(20):
+            shifted = resampled(problem, cold, 0.5 + 0.05 * k)
+            x0 = shifted.X[0, :nx].copy()
+            x0[problem.index("z")] += 0.05
+            if "psi" in problem.dyn.state_names:
+                x0[problem.index("psi")] += math.radians(0.5)
+            prepared = rti.prepare(shifted.w, shifted.w, cold.current)
+            step = rti.feedback(prepared, x0, shifted.X[0, nx:], shifted.T)
+        medians = rti.phase_medians()
+        total = medians["preparation"] + medians["feedback"]
+        print(f"    RTI (HPIPM), {medians['iterations']} iterations: preparation median "
+              f"{medians['preparation'] * 1e3:.1f} ms, feedback median {medians['feedback'] * 1e3:.1f} ms "
+              f"({step.qp_iterations} QP it in the last), sum {total * 1e3:.1f} ms; baseline solve / RTI "
+              f"iteration = {base.solve_time / total:.0f}x (wall)")
+    print(f"I19 end: {_load()}")
+
+
 def main(selected):
+    if "I19" in selected:
+        issue19()
+        selected = [s for s in selected if s != "I19"]
+        if not selected:
+            return
     for name, scenario in problems():
         if selected and not any(name.startswith(s) for s in selected):
             continue
