@@ -144,10 +144,16 @@ def cross_current(result, speed, angle):
     if problem.N > 50:  # re-planning at 1 Hz needs no finer grid than the bundled N = 50
         variants.append(("MPC, real-time iteration on an N = 50 grid", True,
                          ocp.DockingProblem(problem.scenario, intervals=50)))
+    from auvsym.ocp.realtime import RealTimeIteration
+
     for label, real_time, grid in variants:
-        mpc, times, its, resolved = run_mpc(problem, sol, plant, period=1.0, real_time=real_time, mpc_problem=grid)
+        iteration = RealTimeIteration(grid or problem) if real_time else None
+        mpc, times, its, resolved = run_mpc(problem, sol, plant, period=1.0, real_time=real_time, mpc_problem=grid,
+                                            rti=iteration)
         rti = [t for t, r in zip(times, resolved, strict=True) if not r]
-        detail = (f"median {np.median(rti) * 1e3:.1f} ms / {np.median(its):.0f} QP it, "
+        phases = iteration.phase_medians() if real_time else {}
+        detail = (f"median {np.median(rti) * 1e3:.1f} ms (preparation {phases['preparation'] * 1e3:.1f} ms, "
+                  f"feedback {phases['feedback'] * 1e3:.1f} ms) / {np.median(its):.0f} QP it, "
                   f"{sum(resolved)} fallback re-solves" if real_time else
                   f"median {np.median(times) * 1e3:.0f} ms / {np.median(its):.0f} it "
                   f"({np.median(np.array(times) / np.maximum(its, 1)) * 1e3:.1f} ms per iteration)")

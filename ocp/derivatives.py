@@ -21,13 +21,14 @@ from typing import TYPE_CHECKING
 import casadi as ca
 
 from auvsym.codegen import compile_functions
-from auvsym.codegen.build import FAST_BUILD_FLAGS
+from auvsym.codegen.build import FAST_BUILD_FLAGS, generate_c
+from auvsym.codegen.cache import cached_library
 
 if TYPE_CHECKING:
     from .problem import DockingProblem
 
 __all__ = ["stage_derivatives", "compiled_stage_derivatives", "nlp_derivatives", "solver_options",
-           "stage_jacobian_rows"]
+           "stage_jacobian_rows", "compiled_nlp"]
 
 
 def stage_derivatives(stage: ca.Function, final: ca.Function) -> dict[str, ca.Function]:
@@ -214,3 +215,48 @@ def solver_options(derivatives: dict[str, ca.Function], solver: str) -> dict:
         return {"cache": {"nlp_grad_f": derivatives["fatrop_grad_f"], "nlp_jac_g": derivatives["jac_g"],
                           "nlp_hess_l": derivatives["fatrop_hess_l"]}}
     raise ValueError(f"solver must be 'ipopt' or 'fatrop', not {solver!r}")
+
+
+def compiled_nlp(problem: DockingProblem) -> dict:
+    """``problem.nlp`` with its cost and constraints evaluated by compiled code: the same stage and terminal
+    functions, only their values (no derivatives), compiled to C (cached by hash, like the derivatives)
+    and mapped over the horizon. The same numbers as ``problem.nlp``, without CasADi's virtual machine in
+    the solver's function and line-search evaluations.
+
+    For IPOPT only, with the derivatives of :func:`nlp_derivatives` passed as options: differentiating it
+    would differentiate through the compiled calls, and FATROP's structure detection needs the symbolic
+    graph of ``problem.nlp``.
+
+    Parameters
+    ----------
+    problem : ocp.problem.DockingProblem
+
+    Returns
+    -------
+    dict
+        ``{"x": w, "p": [x0; c], "f", "g"}`` (MX), the same signature and values as ``problem.nlp``.
+    """
+    def build():
+        lay, dyn = problem.layout, problem.dyn
+        stage, final = problem.stage, problem.final
+        z, zn, P = (ca.SX.sym(stage.name_in(i), stage.sparsity_in(i)) for i in range(3))
+        zN = ca.SX.sym("zN", final.sparsity_in(0))
+        g, f = stage(z, zn, P)[:2]
+        values = [ca.Function("dock_stage_values", [z, zn, P], [g, f], ["z", "zn", "P"], ["g", "f"]),
+                  ca.Function("dock_final_values", [zN, P], list(final(zN, P)), ["zN", "P"], ["g", "f"])]
+        loaded = compile_functions(values, description="compiling the docking stage values (cached)")
+        # IPOPT builds (never calls) a function of the Lagrangian's gradient from the NLP, so the compiled
+        # values must declare derivatives: finite differences, never evaluated (every derivative IPOPT
+        # uses comes from nlp_derivatives through its options)
+        stage_values, final_values = (
+            f if f is c else ca.external(f.name(), str(cached_library(generate_c(f))), {"enable_fd": True})
+            for f, c in zip(values, loaded, strict=True))
+        x0, c = ca.MX.sym("x0", dyn.nx), ca.MX.sym("c", dyn.nc)
+        w = ca.MX.sym("w", lay.size)
+        P = problem.stage_parameters(c)
+        Z, ZN, zN = problem.stage_variables(w)
+        G, F = stage_values.map(lay.N)(Z, ZN, P)
+        gN, fN = final_values(zN, P)
+        return {"x": w, "p": ca.vertcat(x0, c), "f": ca.sum2(F) + fN, "g": ca.vertcat(w[:dyn.nx] - x0, ca.vec(G), gN)}
+
+    return problem.memo(("compiled_nlp",), build)

@@ -44,7 +44,7 @@ from .scenario import Scenario
 from .solve import Solution, Solver
 from .study import StudyOptions, case_conditions, sample_cases
 
-__all__ = ["FEATURES", "LIBRARY_VERSION", "WARM_RADIUS", "LibraryError", "PlanLibrary", "WarmStart",
+__all__ = ["FEATURES", "LIBRARY_VERSION", "WARM_MAX_ITER", "WARM_RADIUS", "LibraryError", "PlanLibrary", "WarmStart",
            "build_command", "build_library", "default_path", "library_key", "load_library", "solve_from_library",
            "start_features", "use_command", "warm_start"]
 
@@ -60,6 +60,9 @@ _MIN_SPAN = np.array([1.0, math.radians(5), math.radians(5), 0.5, 0.1, 0.05, 0.0
 #: vertical-plane scenario (N = 30, 4 plans): at 0.47-0.56 the warm re-solve took 11-12 iterations (cold
 #: from the autopilot 29-49), at 0.97 it took 119 to another local optimum (+2.4e-3), the primal guess 39.
 WARM_RADIUS = 0.75
+#: Iterations after which a re-solve from the library is given up (measured on D1/D2 at N = 100: the warm
+#: re-solves that converged took 10-92 iterations; those that did not ran to IPOPT's 500).
+WARM_MAX_ITER = 100
 _SECTIONS = ("dock", "funnel", "hull", "corridor", "model", "terminal", "limits", "objective", "time",
              "discretisation")
 _SOLVERS: dict = {}
@@ -281,7 +284,7 @@ def _spans(problem: DockingProblem, options: StudyOptions) -> np.ndarray:
 def _warm_solver(problem: DockingProblem, warm: bool = True) -> Solver:
     key = (id(problem), warm)
     if key not in _SOLVERS or _SOLVERS[key].problem is not problem:
-        _SOLVERS[key] = Solver(problem, "ipopt", warm=warm)
+        _SOLVERS[key] = Solver(problem, "ipopt", warm=warm, options={"ipopt.max_iter": WARM_MAX_ITER})
     return _SOLVERS[key]
 
 
@@ -422,7 +425,7 @@ def load_library(path: str | Path, problem: DockingProblem | None = None) -> Pla
 
 
 def warm_start(problem: DockingProblem, library: PlanLibrary, x0: np.ndarray, current: np.ndarray,
-               neighbours: int = 1) -> WarmStart:
+               neighbours: int = 1, rank: int = 0) -> WarmStart:
     """The warm start of a request from its nearest plans (module docstring).
 
     Each neighbour's nodes are shifted by its start offset ``dx = x0 - x0_i`` (reduced state, heading
@@ -441,6 +444,8 @@ def warm_start(problem: DockingProblem, library: PlanLibrary, x0: np.ndarray, cu
         NED current of the request [m/s].
     neighbours : int
         Plans to blend.
+    rank : int
+        Skip the ``rank`` nearest plans (0: start from the nearest; 1: from the second nearest, ...).
 
     Returns
     -------
@@ -449,7 +454,7 @@ def warm_start(problem: DockingProblem, library: PlanLibrary, x0: np.ndarray, cu
     start = time.process_time()
     x0, current = np.asarray(x0, float), np.asarray(current, float)
     distance = library.distances(start_features(problem, x0, current))
-    order = np.argsort(distance)[:max(1, int(neighbours))]
+    order = np.argsort(distance)[int(rank):int(rank) + max(1, int(neighbours))]
     if distance[order[0]] == 0.0:
         order = order[:1]
     lay, nx = problem.layout, problem.dyn.nx
@@ -473,7 +478,8 @@ def warm_start(problem: DockingProblem, library: PlanLibrary, x0: np.ndarray, cu
 
 def solve_from_library(scenario: Scenario, library: PlanLibrary | str | Path | None = None,
                        x0: np.ndarray | None = None, current: np.ndarray | None = None, neighbours: int = 1,
-                       warm: bool = True, warm_radius: float = WARM_RADIUS) -> tuple[Plan, WarmStart]:
+                       warm: bool = True, warm_radius: float = WARM_RADIUS, tries: int = 2
+                       ) -> tuple[Plan, WarmStart]:
     """Plan a request warm-started from a library, falling back to the robust path if the re-solve fails.
 
     Parameters
@@ -494,13 +500,17 @@ def solve_from_library(scenario: Scenario, library: PlanLibrary | str | Path | N
         False, IPOPT's cold options from the shifted plan (its primal only).
     warm_radius : float
         Largest normalised distance of a warm re-solve (:data:`WARM_RADIUS`).
+    tries : int
+        Nearest plans tried in turn, each re-solve stopped after :data:`WARM_MAX_ITER` iterations, before
+        the robust path of :func:`auvsym.ocp.plan.plan` takes over.
 
     Returns
     -------
     plan : Plan
-        Attempts: the re-solve from the library (label naming the plan used and its distance), and the
-        robust path's if it failed.
+        Attempts: the re-solves from the library (labels naming the plan used and its distance), and the
+        robust path's if they failed.
     start : WarmStart
+        The warm start of the last re-solve from the library.
 
     Raises
     ------
@@ -522,14 +532,17 @@ def solve_from_library(scenario: Scenario, library: PlanLibrary | str | Path | N
                            f"vehicle/scenario/horizon than {scenario.name!r} (hash {library_key(problem)[:12]})")
     x0 = problem.initial_state() if x0 is None else np.asarray(x0, float)
     current = problem.current() if current is None else np.asarray(current, float)
-    ws = warm_start(problem, library, x0, current, neighbours)
-    warm = warm and ws.distance <= warm_radius
-    solution = _warm_solver(problem, warm).solve(ws.guess if warm else ws.guess.w, x0=x0, current=current,
-                                                 check=False)
-    label = f"keep-out funnel, N = {problem.N}, from library plan {ws.nearest} (distance {ws.distance:.3f})"
-    attempts = [Attempt(label, "ipopt", solution.status, solution.iterations, solution.solve_time, solution.success)]
-    if solution.success:
-        return Plan(problem, solution, "solved", [], attempts), ws
+    attempts = []
+    for rank in range(min(tries, len(library))):
+        ws = warm_start(problem, library, x0, current, neighbours, rank)
+        use_warm = warm and ws.distance <= warm_radius
+        solution = _warm_solver(problem, use_warm).solve(ws.guess if use_warm else ws.guess.w, x0=x0,
+                                                         current=current, check=False)
+        label = f"keep-out funnel, N = {problem.N}, from library plan {ws.nearest} (distance {ws.distance:.3f})"
+        attempts.append(Attempt(label, "ipopt", solution.status, solution.iterations, solution.solve_time,
+                                solution.success))
+        if solution.success:
+            return Plan(problem, solution, "solved", [], attempts), ws
     fallback = plan(scenario, x0, current)
     return Plan(fallback.problem, fallback.solution, fallback.verdict, fallback.reasons,
                 attempts + fallback.attempts), ws
@@ -576,9 +589,10 @@ def use_command(scenario: Scenario) -> Plan:
         The library is missing or was built for another vehicle, scenario or horizon.
     """
     result, ws = solve_from_library(scenario)
-    first = result.attempts[0]
+    used = next(a for a in result.attempts if f"library plan {ws.nearest} " in a.label)
     names = ", ".join(f"{name} {value:.3g}" for name, value in zip(FEATURES, ws.features, strict=True))
+    fallback = "" if used.success else "; the robust path took over"
     print(f"library: warm start from plan {ws.nearest} of {ws.plans} at normalised distance {ws.distance:.3f} "
-          f"(its start: {names}); re-solve {first.status}, {first.iterations} iterations, {first.time:.3f} s "
-          f"(lookup {ws.lookup_time * 1e3:.1f} ms)")
+          f"(its start: {names}); re-solve {used.status}, {used.iterations} iterations, {used.time:.3f} s "
+          f"(lookup {ws.lookup_time * 1e3:.1f} ms){fallback}")
     return result

@@ -12,7 +12,7 @@ import numpy as np
 
 from auvsym.errors import AuvsymError
 
-from .derivatives import nlp_derivatives, solver_options
+from .derivatives import compiled_nlp, nlp_derivatives, solver_options
 from .guess import autopilot_guess
 from .problem import DockingProblem
 from .scenario import Scenario
@@ -129,7 +129,8 @@ class Solver:
         Extra CasADi/solver options.
     derivatives : {"compiled", "casadi"}
         "compiled" (default): the stage derivatives of :mod:`auvsym.ocp.derivatives`, compiled to C once per
-        vehicle and model structure and mapped over the horizon; "casadi": CasADi differentiates the
+        vehicle and model structure and mapped over the horizon (and, for IPOPT, the cost and constraint
+        values too, :func:`auvsym.ocp.derivatives.compiled_nlp`); "casadi": CasADi differentiates the
         whole NLP and evaluates it in its virtual machine (~9x slower per iteration).
 
     Attributes
@@ -158,10 +159,13 @@ class Solver:
             opts = {**_IPOPT_OPTIONS, **(_WARM if warm else {})}
         else:
             opts = {**_FATROP_OPTIONS, "equality": problem.equality, **({"fatrop.mu_init": 1e-5} if warm else {})}
+        nlp = problem.nlp
         if derivatives == "compiled":
             opts.update(solver_options(nlp_derivatives(problem), solver))
+            if solver == "ipopt":
+                nlp = compiled_nlp(problem)  # IPOPT gets every derivative from the options: values compiled too
         opts.update(options or {})
-        self.solver = ca.nlpsol(f"dock_{solver}", solver, problem.nlp, opts)
+        self.solver = ca.nlpsol(f"dock_{solver}", solver, nlp, opts)
 
     def solve(self, guess: np.ndarray | Solution | None = None, x0: np.ndarray | None = None,
               a0: np.ndarray | None = None, current: np.ndarray | None = None, check: bool = True) -> Solution:

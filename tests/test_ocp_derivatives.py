@@ -9,8 +9,9 @@ from auvsym import ocp
 from auvsym.codegen import compile_functions
 from auvsym.codegen.build import FAST_BUILD_FLAGS, generate_c
 from auvsym.codegen.cache import cache_key, is_cached
-from auvsym.ocp.derivatives import nlp_derivatives
+from auvsym.ocp.derivatives import nlp_derivatives, solver_options
 from auvsym.ocp.guess import autopilot_guess
+from auvsym.ocp.solve import _IPOPT_OPTIONS as IPOPT_OPTIONS
 
 
 @pytest.fixture(scope="module", params=["shooting", "collocation"])
@@ -77,3 +78,26 @@ def test_compile_functions_keeps_order_and_caches_with_its_flags():
     source = generate_c(functions[0])
     assert is_cached(source, FAST_BUILD_FLAGS)
     assert cache_key(source, FAST_BUILD_FLAGS) != cache_key(source)
+
+
+def test_the_compiled_cost_and_constraints_equal_the_nlp_and_give_ipopt_the_same_solve(problem):
+    from auvsym.ocp.derivatives import compiled_nlp
+
+    rng = np.random.default_rng(2)
+    w = autopilot_guess(problem) + 0.01 * rng.standard_normal(problem.layout.size)
+    p = problem.parameters()
+    nlp, compiled = problem.nlp, compiled_nlp(problem)
+    reference = ca.Function("reference", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]])
+    values = ca.Function("values", [compiled["x"], compiled["p"]], [compiled["f"], compiled["g"]])
+    for a, b in zip(reference(w, p), values(w, p), strict=True):
+        np.testing.assert_allclose(np.array(b), np.array(a), rtol=1e-12, atol=1e-12)
+    solver = ocp.Solver(problem)  # IPOPT on the compiled values
+    solution = solver.solve()
+    options = {**IPOPT_OPTIONS, **solver_options(nlp_derivatives(problem), "ipopt")}
+    vm_values = ca.nlpsol("vm_values", "ipopt", nlp, options)  # the same, the values in the virtual machine
+    lbx, ubx = problem.variable_bounds()
+    reference_solution = vm_values(x0=autopilot_guess(problem), p=p, lbx=lbx, ubx=ubx, lbg=problem.lbg,
+                                   ubg=problem.ubg)
+    assert vm_values.stats()["iter_count"] == solution.iterations
+    assert solution.cost == pytest.approx(float(reference_solution["f"]), rel=1e-10)
+    assert solver.solver.stats()["n_call_nlp_grad"] == 0  # the finite differences declared are never used
