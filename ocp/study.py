@@ -30,9 +30,8 @@ from os import PathLike
 
 import numpy as np
 
-from auvsym.confidence import relative_std
 from auvsym.io import atomic_write_text
-from auvsym.schema import is_hydrodynamic
+from auvsym.uncertainty import perturbation_factors
 
 from .derivatives import nlp_derivatives
 from .mpc import run_mpc
@@ -44,10 +43,8 @@ from .verify import _FEEDBACK_PER_INTERVAL, DockingOutcome, make_truth, plan_rep
 
 __all__ = ["StudyOptions", "StudyResult", "sample_cases", "case_conditions", "plan_case", "horizon_intervals",
            "run_case", "run_study", "wilson_interval", "solve_by_current_continuation", "CONTINUATION", "INTERVAL",
-           "perturbed_params", "THRUST_LAWS"]
+           "perturbed_params"]
 
-#: Thrust-law coefficients perturbed with the hydrodynamic ones (the actuators' force laws).
-THRUST_LAWS = ("c_prop", "k_down", "k_up", "k_hctt")
 FACTORS = ("range", "bearing", "heading", "depth_offset", "speed", "current_direction")
 
 
@@ -72,7 +69,7 @@ class StudyOptions:
         the dock axis).
     perturb : bool
         Fly each case on a true vehicle with perturbed coefficients (the hydrodynamic ones,
-        :func:`auvsym.schema.is_hydrodynamic`, and :data:`THRUST_LAWS`); False: the nominal one.
+        :func:`auvsym.uncertainty.uncertain`); False: the nominal one.
     perturbation_scale : float
         Multiplies each grade's relative standard deviation (1: the vehicle table's stated uncertainty).
     replan_deviation : float
@@ -133,11 +130,10 @@ def sample_cases(scenario: Scenario, runs: int, seed: int = 0,
 
 
 def perturbed_params(problem: DockingProblem, seed: int, scale: float = 1.0) -> np.ndarray:
-    """The planning model's parameters with the hydrodynamic and thrust-law coefficients perturbed.
+    """The planning model's parameters with its uncertain coefficients drawn from their grades.
 
-    Each is multiplied by ``exp(s Z)``, ``Z`` standard normal, ``s = sqrt(log(1 + sigma^2))``: a log-normal
-    factor whose relative standard deviation is ``sigma``, the coefficient's grade
-    (:func:`auvsym.confidence.relative_std`) times ``scale``; the sign never changes.
+    One draw of :func:`auvsym.uncertainty.perturbation_factors` (log-normal factors, hydrodynamic and
+    thrust-law coefficients) applied to ``problem.params``.
 
     Parameters
     ----------
@@ -152,13 +148,9 @@ def perturbed_params(problem: DockingProblem, seed: int, scale: float = 1.0) -> 
     -------
     numpy.ndarray, shape (n_p,)
     """
-    params = problem.params.copy()
-    rng = np.random.default_rng(seed)
-    for i, name in enumerate(problem.model.param_names):
-        if (is_hydrodynamic(name) or name in THRUST_LAWS) and name in problem.vehicle.entries:
-            sigma = scale * relative_std(problem.vehicle.entries[name].confidence)
-            params[i] *= math.exp(math.sqrt(math.log1p(sigma * sigma)) * rng.standard_normal())
-    return params
+    names = problem.model.param_names
+    factors = perturbation_factors(problem.vehicle, names, seed, scale)
+    return problem.params * np.array([factors.get(name, 1.0) for name in names])
 
 
 def case_conditions(problem: DockingProblem, case: dict,
