@@ -10,6 +10,11 @@ of :data:`MEASUREMENT_STD`. The current acts through the relative velocity in th
 so a current the model did not predict shows in the measured accelerations, and the cross-covariance
 carries it into ``c``. Coefficient errors of the true vehicle are absorbed into the estimate too: it
 is the current that makes the nominal model fit the measured motion.
+
+Only the horizontal components are estimated; the vertical one stays at its prior. Near a dock the
+current is horizontal, and a free vertical component absorbs the heave and buoyancy errors of the true
+vehicle instead: on a perturbed plant in the vertical plane it drifted to 0.3 m/s and the MPC chased it
+through the funnel wall.
 """
 
 from __future__ import annotations
@@ -28,6 +33,7 @@ MEASUREMENT_STD = {"position": 0.05, "angle": 0.002, "velocity": 0.01, "rate": 0
 _PROCESS_STD = {"position": 1e-3, "angle": 1e-3, "velocity": 1e-2, "rate": 5e-3}  # per sqrt(s): model error
 _CURRENT_WALK = 0.01  # m/s per sqrt(s): how fast the current is allowed to change
 _CURRENT_PRIOR = 0.3  # m/s: standard deviation of the current before any measurement
+ESTIMATED = ("current_x", "current_y")  # the horizontal components (module docstring)
 
 
 def _kind(name: str) -> str:
@@ -68,8 +74,8 @@ class CurrentEstimator:
     ----------
     estimate : numpy.ndarray, shape (nc,)
         The current estimate [m/s], NED (``model.current_names``).
-    covariance : numpy.ndarray, shape (nx + nc, nx + nc)
-        Of the filter's state ``[x_r; c]``.
+    covariance : numpy.ndarray, shape (nx + ne, nx + ne)
+        Of the filter's state ``[x_r; c_e]``, ``c_e`` the ``ne`` estimated components (:data:`ESTIMATED`).
     history : list of numpy.ndarray
         The estimate after each :meth:`update` call.
     """
@@ -84,8 +90,9 @@ class CurrentEstimator:
         dyn = self.problem.dyn
         nx, nc = dyn.nx, dyn.nc
         self.estimate = np.zeros(nc) if self.current is None else np.asarray(self.current, float).copy()
+        self._free = [i for i, name in enumerate(self.problem.model.current_names) if name in ESTIMATED]
         self._x = None
-        self.covariance = np.diag(np.r_[np.zeros(nx), np.full(nc, _CURRENT_PRIOR ** 2)])
+        self.covariance = np.diag(np.r_[np.zeros(nx), np.full(len(self._free), _CURRENT_PRIOR ** 2)])
         self._R = np.diag([MEASUREMENT_STD[_kind(n)] ** 2 for n in dyn.state_names])
         self._Q = np.array([_PROCESS_STD[_kind(n)] ** 2 for n in dyn.state_names])
         self._step = self.problem.memo(("current_ekf_step",), lambda: _step_function(self.problem))
@@ -110,31 +117,33 @@ class CurrentEstimator:
         nx = dyn.nx
         X = np.asarray(X, float)
         x = X[0, :nx].copy() if self._x is None else self._x
-        c, P = self.estimate.copy(), self.covariance
-        Q = np.diag(np.r_[self._Q * h, np.full(dyn.nc, _CURRENT_WALK ** 2 * h)])
-        H = np.hstack([np.eye(nx), np.zeros((nx, dyn.nc))])
+        c, P, free = self.estimate.copy(), self.covariance, self._free
+        ne = len(free)
+        Q = np.diag(np.r_[self._Q * h, np.full(ne, _CURRENT_WALK ** 2 * h)])
+        H = np.hstack([np.eye(nx), np.zeros((nx, ne))])
+        F = np.eye(nx + ne)
         for k in range(X.shape[0] - 1):
             adot = (X[k + 1, nx:] - X[k, nx:]) / h
-            x_pred, F = (np.array(v) for v in self._step(np.r_[x, X[k, nx:]], adot, h, c))
+            x_pred, dx, dc = (np.array(v) for v in self._step(np.r_[x, X[k, nx:]], adot, h, c))
             x_pred = x_pred.ravel()
+            F[:nx, :nx], F[:nx, nx:] = dx, dc[:, free]
             P = F @ P @ F.T + Q
             innovation = X[k + 1, :nx] - x_pred
             S = H @ P @ H.T + self._R
             K = np.linalg.solve(S, H @ P).T
-            state = np.r_[x_pred, c] + K @ innovation
+            state = np.r_[x_pred, c[free]] + K @ innovation
             P = (np.eye(P.shape[0]) - K @ H) @ P
             P = 0.5 * (P + P.T)
-            x, c = state[:nx], state[nx:]
+            x, c[free] = state[:nx], state[nx:]
         self._x, self.estimate, self.covariance = x, c, P
         self.history.append(c.copy())
         return c.copy()
 
 
 def _step_function(problem: DockingProblem) -> ca.Function:
-    """``(X, adot, h, c) -> (x_r next, d[x_r; c]_next / d[x_r; c])`` of the problem's RK4 interval map."""
+    """``(X, adot, h, c) -> (x_r next, d x_r next / d x_r, d x_r next / d c)`` of the problem's RK4 interval map."""
     dyn = problem.dyn
     X, adot, h, c = ca.SX.sym("X", dyn.nX), ca.SX.sym("adot", dyn.na), ca.SX.sym("h"), ca.SX.sym("c", dyn.nc)
     x_next = problem.interval(X, adot, h, c)[:dyn.nx]
-    J = ca.jacobian(x_next, ca.vertcat(X, c))
-    F = ca.blockcat([[J[:, :dyn.nx], J[:, dyn.nX:]], [ca.SX.zeros(dyn.nc, dyn.nx), ca.SX.eye(dyn.nc)]])
-    return ca.Function("current_ekf_step", [X, adot, h, c], [x_next, F])
+    return ca.Function("current_ekf_step", [X, adot, h, c],
+                       [x_next, ca.jacobian(x_next, X[:dyn.nx]), ca.jacobian(x_next, c)])

@@ -372,7 +372,8 @@ class StudyResult:
             through = int(np.sum(clear < 0))
             lines.insert(2, f"hull clearance to the funnel wall: plans min {np.nanmin(plan_clear) * 100:+.1f} cm "
                             f"({int(np.sum(plan_clear < 0))} through the wall), flown min "
-                            f"{np.nanmin(clear) * 100:+.1f} cm ({through} through the wall, not captured)")
+                            f"{np.nanmin(clear) * 100:+.1f} cm ({through} through the wall"
+                            f"{', counted as not captured' if through else ''})")
         impossible = [c for c in self.cases if c.get("verdict") == "impossible"]
         if impossible:
             lines.insert(1, f"{len(impossible)} runs impossible before solving (physical check), e.g. run "

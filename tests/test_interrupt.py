@@ -81,7 +81,7 @@ def test_dock_study_writes_the_runs_done_and_exits_130(tmp_path, monkeypatch, ca
 
     monkeypatch.setattr(auvsym.ocp.study, "run_case", run_case)
     out = tmp_path / "study.csv"
-    code = main(["dock-study", "vertical_plane", "--runs", "3", "--seed", "3", "--out", str(out)])
+    code = main(["dock-study", "vertical_plane", "--runs", "3", "--seed", "1", "--out", str(out)])
     assert code == 130 and len(calls) == 2
     captured = capsys.readouterr()
     assert "1 runs" in captured.out  # the summary of the finished run

@@ -179,16 +179,16 @@ def test_mpc_replans_for_an_unplanned_current_it_estimates(solutions):
     replanned, solve_times, _, _ = mpc.run_mpc(problem, sol, plant, period=2.0)
     assert replanned.captured and solve_times and replanned.path.clearance >= 0
     assert abs(replanned.speed - 0.3) < abs(tracked.speed - 0.3)
-    # the controller was not handed the current: it re-planned in its estimate, which converged to the truth
+    # the controller was not handed the current: it re-planned in its estimate, from the plan's still water
+    # to the truth within the first period; the vertical component is not estimated (it stays at its prior)
     estimates = replanned.current_estimates
-    assert estimates.shape == (len(solve_times), 2)
-    assert abs(estimates[0, 0] - 0.1) > abs(estimates[-1, 0] - 0.1)
-    assert np.allclose(estimates[-1], [0.1, 0.0], atol=0.02)
+    assert sol.current[0] == 0.0 and estimates.shape == (len(solve_times), 2)
+    assert np.all(np.abs(estimates[:, 0] - 0.1) < 0.02) and np.all(estimates[:, 1] == 0.0)
 
 
 def test_cli_dock_study_writes_results(tmp_path, capsys):
     out = tmp_path / "study.csv"
-    code = auvsym.cli.main(["dock-study", "vertical_plane", "--runs", "1", "--seed", "3", "--out", str(out)])
+    code = auvsym.cli.main(["dock-study", "vertical_plane", "--runs", "1", "--seed", "1", "--out", str(out)])
     assert code == 0
     assert "capture probability" in capsys.readouterr().out
     rows = out.read_text().splitlines()
@@ -205,7 +205,7 @@ def test_cli_dock_study_writes_results(tmp_path, capsys):
 
 def test_cli_dock_study_without_out_writes_default_csv(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
-    assert auvsym.cli.main(["dock-study", "vertical_plane", "--runs", "1", "--seed", "3"]) == 0
+    assert auvsym.cli.main(["dock-study", "vertical_plane", "--runs", "1", "--seed", "1"]) == 0
     out = capsys.readouterr().out
     csv = tmp_path / "dock_study.csv"
     assert str(csv) in out
@@ -246,3 +246,16 @@ def test_vctt_power_is_momentum_theory_with_the_thrust_law_of_its_direction(smal
     area = math.pi * vehicle["D_ctt"] ** 2 / 4
     ideal = force ** 1.5 / math.sqrt(2 * vehicle["rho"] * area)
     assert float(ctt) == pytest.approx(ideal, rel=1e-3)  # |n|^3 smoothed at 10 RPM
+
+
+@pytest.mark.slow
+def test_a_run_that_strays_is_captured_by_the_mpc_in_the_current_it_estimates():
+    """vertical_plane, seed 3: TVLQR on the perturbed plant goes through the wall; the MPC estimates the
+    current (horizontal only) and docks. With a free vertical component the estimate absorbed the plant's
+    heave errors (0.3 m/s) and the MPC followed it through the wall."""
+    from auvsym.ocp.study import run_case, sample_cases
+
+    scenario = ocp.load_scenario("vertical_plane")
+    run = run_case(scenario, sample_cases(scenario, 1, 3)[0])
+    assert run["verdict"] == "solved" and not run["tvlqr_captured"] and run["controller"] == "mpc"
+    assert run["captured"] and run["clearance"] >= 0
