@@ -28,6 +28,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from auvsym.timing import phase
+
 from .feasibility import physical_limits
 from .guess import autopilot_guess, autopilot_run
 from .problem import DockingProblem
@@ -152,7 +154,8 @@ def _problem(scenario: Scenario, intervals: int | None = None, funnel: str = "ke
             _CACHE.clear()
         same = [v for k, v in _CACHE.items() if len(k) == 4 and k[:3] == key[:3]]
         model = same[0].model if same else None
-        _CACHE[key] = DockingProblem(scenario, intervals=intervals, funnel=funnel, point=point, model=model)
+        with phase("build"):
+            _CACHE[key] = DockingProblem(scenario, intervals=intervals, funnel=funnel, point=point, model=model)
     return _CACHE[key]
 
 
@@ -162,7 +165,8 @@ def _solver(problem: DockingProblem, name: str, retry: bool, guard: float | None
         options = dict(_RETRY_OPTIONS) if retry and name == "ipopt" else {}
         if guard is not None and name == "ipopt":
             options["ipopt.max_wall_time"] = float(guard)
-        _CACHE[key] = Solver(problem, name, options=options or None)
+        with phase("build"):
+            _CACHE[key] = Solver(problem, name, options=options or None)
     return _CACHE[key]
 
 
@@ -279,7 +283,8 @@ def plan(scenario: Scenario, x0: np.ndarray | None = None, current: np.ndarray |
     reasons = physical_limits(base, current) if check else []
     if reasons:
         return Plan(base, None, "impossible", reasons)
-    run = autopilot_run(base, x0, current)  # the keep-out attempts' guesses reuse it on their grids
+    with phase("guess"):
+        run = autopilot_run(base, x0, current)  # the keep-out attempts' guesses reuse it on their grids
     intervals = horizon_intervals(scenario, run[2], base.max_interval)
     attempts: list[Attempt] = []
     steps = ((intervals, False, "keep-out", f"keep-out funnel, N = {intervals}"),
@@ -288,7 +293,8 @@ def plan(scenario: Scenario, x0: np.ndarray | None = None, current: np.ndarray |
     problem, solution = base, None
     for n, retry, funnel, label in steps:
         problem = _problem(scenario, n, funnel)
-        guess = autopilot_guess(problem, x0, current, run if funnel == "keep-out" else None)
+        with phase("guess"):
+            guess = autopilot_guess(problem, x0, current, run if funnel == "keep-out" else None)
         solution = _attempt(problem, solver, retry, guard, guess, x0, current, label, attempts)
         if (solution is None or not solution.success) and not retry:
             # the point problem first (the hull shrunk to its CB, the corridor open), then the hull from it
@@ -317,8 +323,10 @@ def plan(scenario: Scenario, x0: np.ndarray | None = None, current: np.ndarray |
 def _attempt(problem, solver, retry, guard, guess, x0, current, label, attempts) -> Solution | None:
     """One attempt by ``solver``, by the other one if the first runs into the guard."""
     for name in (solver, _other(solver)):
+        engine = _solver(problem, name, retry, guard)
         start = time.perf_counter()
-        solution = guarded_solve(_solver(problem, name, retry, guard), guess, x0, current, guard)
+        with phase("solve"):
+            solution = guarded_solve(engine, guess, x0, current, guard)
         if solution is None:
             attempts.append(Attempt(label, name, "timed out", -1, time.perf_counter() - start, False))
             continue

@@ -22,6 +22,11 @@ def register(sub) -> None:
     dock.add_argument("--guard", metavar="SECONDS", type=float, default=120.0,
                       help="wall-clock limit of every solver call; a solver that runs into it hands the attempt "
                            "to the other solver (default 120)")
+    dock.add_argument("--no-plot", action="store_true",
+                      help="write the trajectory only, no figures (the figures take about as long as the solve)")
+    dock.add_argument("--timings", action="store_true",
+                      help="print the wall time of each phase (startup, import, build, guess, solve, verify, "
+                           "write, plot) at the end")
     dock.set_defaults(run=_dock)
     declare_files(dock, inputs=("scenario",),
                   outputs=(Output("plot", folder=True),
@@ -44,23 +49,44 @@ def register(sub) -> None:
                            Output("map", (".png",), default=lambda args: f"{os.path.splitext(args.out)[0]}_map.png")))
 
 
-def _dock(args) -> int:
-    from pathlib import Path
+#: the phases ``auvsym dock --timings`` reports, in order (:mod:`auvsym.timing`)
+PHASES = ("startup", "import", "build", "guess", "solve", "verify", "write", "plot")
 
-    from auvsym.errors import AuvsymError
-    from auvsym.ocp import load_scenario
-    from auvsym.ocp.plan import plan
-    from auvsym.ocp.plots import write_plots, write_trajectory
-    from auvsym.ocp.verify import defects, describe_saturation, plan_path, plan_report, saturation, track_tvlqr
+
+def _dock(args) -> int:
+    from auvsym.timing import Phases, recording, since_process_start
+
+    phases = Phases(PHASES)
+    started = since_process_start()  # the interpreter and the command line, before this function
+    if started is not None:
+        phases.add("startup", started)
+    with recording(phases):
+        code = _dock_phases(args, phases)
+    if args.timings:
+        print(phases.report())
+    return code
+
+
+def _dock_phases(args, phase) -> int:
+    with phase("import"):
+        from pathlib import Path
+
+        from auvsym.errors import AuvsymError
+        from auvsym.ocp import load_scenario
+        from auvsym.ocp.plan import plan
+        from auvsym.ocp.plots import write_trajectory
+        from auvsym.ocp.verify import defects, describe_saturation, plan_path, plan_report, saturation, track_tvlqr
 
     if not args.guard > 0:
         raise ValueError(f"--guard must be a positive number of seconds, not {args.guard}")
-    scenario = load_scenario(args.scenario)
-    if args.transcription:
-        scenario = scenario.with_changes(discretisation={"transcription": args.transcription})
+    with phase("build"):
+        scenario = load_scenario(args.scenario)
+        if args.transcription:
+            scenario = scenario.with_changes(discretisation={"transcription": args.transcription})
     print(f"scenario {scenario.name}: {scenario.description}")
     start = time.perf_counter()
-    result = plan(scenario, solver=args.solver, guard=args.guard)
+    with phase("solve"):  # the planner marks its own build and guess phases inside
+        result = plan(scenario, solver=args.solver, guard=args.guard)
     if result.verdict == "impossible":
         raise AuvsymError(result.message())
     for attempt in result.attempts:
@@ -74,24 +100,33 @@ def _dock(args) -> int:
           f"(all attempts {result.solve_time:.2f} s, wall {time.perf_counter() - start:.1f} s)")
     print(f"final time {solution.T:.2f} s, energy {solution.energy:.0f} J, max constraint violation "
           f"{solution.max_violation:.1e}")
-    planned = plan_report(problem, solution)
+    with phase("verify"):
+        planned = plan_report(problem, solution)
     print(f"plan: {planned.summary()}")
     if planned.through_wall:
         print(f"auvsym dock: scenario {scenario.name}: the plan's hull crosses the funnel wall by "
               f"{-planned.clearance * 100:.1f} cm; not written", file=sys.stderr)
         return 1
-    t, X = plan_path(problem, solution)
-    fraction = scenario.limits["plan_fraction"]
-    print(f"plan at its actuator limits ({fraction:.0%} of each): "
-          f"{describe_saturation(saturation(problem, t, X, plan=True), solution.T)}")
-    print(f"re-simulation (CVODES) max defect per interval: {defects(problem, solution).max():.2e}")
-    outcome = track_tvlqr(problem, solution)
+    with phase("verify"):
+        t, X = plan_path(problem, solution)
+        fraction = scenario.limits["plan_fraction"]
+        print(f"plan at its actuator limits ({fraction:.0%} of each): "
+              f"{describe_saturation(saturation(problem, t, X, plan=True), solution.T)}")
+        print(f"re-simulation (CVODES) max defect per interval: {defects(problem, solution).max():.2e}")
+        outcome = track_tvlqr(problem, solution)
     print(f"closed loop (TVLQR) at the dock plane: {outcome.summary()}")
     print(f"closed loop: {outcome.path.summary()}; at its actuator limits: "
           f"{describe_saturation(outcome.saturated, outcome.time)}")
     folder = Path(args.plot)
-    csv = write_trajectory(Path(args.out) if args.out else folder / "trajectory.csv", problem, solution)
-    figures = write_plots(folder, problem, solution, outcome)
+    with phase("write"):
+        csv = write_trajectory(Path(args.out) if args.out else folder / "trajectory.csv", problem, solution)
+    if args.no_plot:
+        print(f"wrote {csv}")
+        return 0
+    with phase("plot"):
+        from auvsym.ocp.plots import write_plots  # matplotlib: only for a run that plots
+
+        figures = write_plots(folder, problem, solution, outcome)
     print(f"wrote {csv} and {len(figures)} figures in {folder}/")
     return 0
 
