@@ -18,6 +18,10 @@ _MAX_UNIT_LENGTH = 64
 _MAX_EXPONENT = 12
 _TOKEN = re.compile(r"\s*(?:(?P<name>[A-Za-z_][A-Za-z_0-9]*)|(?P<number>[0-9]+(?:\.[0-9]+)?)|(?P<op>\*\*|[-*/^()]))")
 _POWER = ("^", "**")
+#: Conversions done without pint, each a product by a factor that is bit for bit pint's (the tests compare
+#: them): the bundled vehicles write their angles in degrees, and importing pint and building its registry
+#: costs most of a second of every run that loads one.
+_EXACT_FACTORS = {("deg", "rad"): math.pi / 180}
 
 
 @functools.cache
@@ -115,6 +119,9 @@ def convert(value: float, units: str, target: str) -> float:
     """
     if units == target:
         return value
+    factor = _EXACT_FACTORS.get((units, target))
+    if factor is not None and is_finite_number(value):
+        return float(value) * factor
     source_units, target_units = _parse(units), _parse(target)
     registry = _registry()
     try:

@@ -16,18 +16,22 @@ while compiling the N-fold unrolled NLP instead takes minutes.
 
 from __future__ import annotations
 
+import inspect
 from typing import TYPE_CHECKING
 
 import casadi as ca
 
-from auvsym.codegen import compile_functions
 from auvsym.codegen.build import FAST_BUILD_FLAGS
+from auvsym.codegen.derived import compile_derived
 
 if TYPE_CHECKING:
     from .problem import DockingProblem
 
 __all__ = ["stage_derivatives", "compiled_stage_derivatives", "nlp_derivatives", "solver_options",
            "stage_jacobian_rows"]
+
+#: the keys of :func:`stage_derivatives`, in its order
+_DERIVATIVES = ("stage_grad", "stage_jac", "stage_hess", "final_grad", "final_jac", "final_hess")
 
 
 def stage_derivatives(stage: ca.Function, final: ca.Function) -> dict[str, ca.Function]:
@@ -93,10 +97,12 @@ def compiled_stage_derivatives(problem: DockingProblem) -> dict[str, ca.Function
         Same keys as :func:`stage_derivatives`.
     """
     def build():
-        functions = stage_derivatives(problem.stage, problem.final)
-        loaded = compile_functions(list(functions.values()), FAST_BUILD_FLAGS,
-                                   description="compiling the docking stage derivatives (cached)")
-        return dict(zip(functions, loaded, strict=True))
+        # a warm run loads the libraries by a hash of the stage functions and of the code deriving them,
+        # without differentiating and generating C again (about a second)
+        inputs = [problem.stage.serialize(), problem.final.serialize(), inspect.getsource(stage_derivatives)]
+        loaded = compile_derived(inputs, lambda: list(stage_derivatives(problem.stage, problem.final).values()),
+                                 FAST_BUILD_FLAGS, description="compiling the docking stage derivatives (cached)")
+        return dict(zip(_DERIVATIVES, loaded, strict=True))
 
     return problem.memo(("compiled_stage_derivatives",), build)
 

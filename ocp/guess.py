@@ -70,6 +70,7 @@ _DEPTH_RATE, _DEPTH_RATE_GAIN = 0.3, 0.3  # m/s, 1/s: the wanted depth rate of t
 _LIFT_GAIN = 2.0  # rad per m/s of depth-rate error: the stern plane of the direct-lift depth law
 _DEPTH_SLOW = 1.0  # m: the direct-lift depth law halves the scheduled speed above the entry speed this far off
 _STERN_SPEED = 1.0  # m/s: where the steady effect of the stern plane on the depth rate is measured
+_KEPT_PATHS = 8  # paths kept per model (_path_tables): a capture study's cases each have their own start
 
 
 def _stern_plane_dives(problem) -> bool:
@@ -382,7 +383,20 @@ class GuessAutopilot(Controller):
 
 
 def _path_tables(problem, x0) -> np.ndarray:
-    """The path of :func:`docking_path` as the ``path`` setting of :class:`GuessAutopilot`."""
+    """The path of :func:`docking_path` as the ``path`` setting of :class:`GuessAutopilot`, kept for the
+    last few starts of each scenario and funnel form: the fine run and the guess on the NLP's grid fly
+    the same path, and searching for it (hundreds of candidate paths) is the guess's largest cost."""
+    x0 = np.asarray(x0, float)
+    key = (repr(sorted(vars(problem.scenario).items())), problem.funnel, problem.point, problem.soft, x0.tobytes())
+    kept = problem.model.memo(("guess_path_tables",), dict)  # per model: the path depends on the vehicle too
+    if key not in kept:
+        if len(kept) >= _KEPT_PATHS:
+            del kept[next(iter(kept))]  # the oldest (dicts keep insertion order)
+        kept[key] = _search_path_tables(problem, x0)
+    return kept[key]
+
+
+def _search_path_tables(problem, x0) -> np.ndarray:
     path = docking_path(problem, x0)
     grid = np.linspace(path["s"][0], path["s"][-1], _TABLE)
     # the cross-track line of sight looks no further ahead than the larger turn radius: a longer lookahead

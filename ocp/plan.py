@@ -152,7 +152,9 @@ def _problem(scenario: Scenario, intervals: int | None = None, funnel: str = "ke
     if key not in _CACHE:
         if not any(k[0] == key[0] for k in _CACHE if len(k) == 4):
             _CACHE.clear()
-        same = [v for k, v in _CACHE.items() if len(k) == 4 and k[:3] == key[:3]]
+        # one planning model per scenario: the horizon and the funnel form do not change it, and a second
+        # model would load the vehicle, build its equations and translate them again (seconds)
+        same = [v for k, v in _CACHE.items() if len(k) == 4 and k[0] == key[0]]
         model = same[0].model if same else None
         with phase("build"):
             _CACHE[key] = DockingProblem(scenario, intervals=intervals, funnel=funnel, point=point, model=model)

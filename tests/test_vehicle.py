@@ -81,6 +81,18 @@ def test_units_are_converted_at_load(tmp_path):
     assert vehicle["m"] == pytest.approx(52.5)
 
 
+def test_conversions_without_pint_are_pints_bit_for_bit():
+    # the factors auvsym.units applies without importing pint are pint's conversions, to the last bit
+    from auvsym.units import _EXACT_FACTORS, _registry
+
+    values = np.r_[np.random.default_rng(0).uniform(-720, 720, 500), np.arange(-360, 361), 0.5, 1e-300, 7]
+    for (source, target) in _EXACT_FACTORS:
+        for value in values:
+            expected = float(_registry().Quantity(float(value), source).to(target).magnitude)
+            assert convert(float(value), source, target) == expected, (source, target, value)
+    assert convert(30, "deg", "rad") == float(_registry().Quantity(30, "deg").to("rad").magnitude)
+
+
 def test_consistent_variant_differs_where_the_reference_says(cavr):
     alt = auvsym.load_vehicle("remus100_cavr_consistent")
     assert alt["Yuudr"] == pytest.approx(-cavr["Zuuds"])

@@ -75,7 +75,7 @@ def _load(function: ca.Function, source: str, flags: tuple[str, ...],
 
 
 def compile_functions(functions: list[ca.Function], flags: tuple[str, ...] = CFLAGS,
-                      description: str = "compiling") -> list[ca.Function]:
+                      description: str = "compiling", *, sources: list[str] | None = None) -> list[ca.Function]:
     """:func:`compile_function` for several functions, two compilers at a time, with a progress bar
     when anything has to be built (a cache hit is silent).
 
@@ -92,13 +92,15 @@ def compile_functions(functions: list[ca.Function], flags: tuple[str, ...] = CFL
         Compiler flags for all of them.
     description : str
         Label of the progress bar.
+    sources : list of str, optional
+        Their C (:func:`generate_c`), if the caller has generated it already.
 
     Returns
     -------
     list of casadi.Function
         In the order given.
     """
-    sources = [generate_c(f) for f in functions]
+    sources = [generate_c(f) for f in functions] if sources is None else list(sources)
     cached = [is_cached(source, flags) for source in sources]
     missing = cached.count(False)
     if missing and building_in_background():
