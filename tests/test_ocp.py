@@ -152,6 +152,24 @@ def test_cli_dock_writes_netcdf_with_the_same_numbers_as_csv(tmp_path, capsys):
             assert np.allclose(data.variables[base][:], table[:, j], rtol=1e-8, atol=1e-12)
 
 
+def test_cli_dock_timings_prints_every_phase_and_no_plot_writes_no_figure(tmp_path, capsys):
+    from auvsym.cli.dock import PHASES
+
+    out = tmp_path / "plan.csv"
+    plots = tmp_path / "plots"
+    assert auvsym.cli.main(["dock", "vertical_plane", "--no-plot", "--timings", "--plot", str(plots),
+                            "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    block = text[text.index("timings (wall):"):].splitlines()[1:]
+    names = [line.split()[0] for line in block]
+    assert names == [*PHASES, "total"], text
+    seconds = [float(line.split()[1]) for line in block]
+    assert all(value >= 0 for value in seconds)
+    assert seconds[-1] == pytest.approx(sum(seconds[:-1]), abs=0.02)  # each printed to 0.01 s
+    assert seconds[PHASES.index("solve")] > 0 and seconds[PHASES.index("plot")] == 0
+    assert out.exists() and not plots.exists()  # --no-plot: the trajectory, no figures
+
+
 def test_cli_reports_bad_scenario(tmp_path, capsys):
     bad = tmp_path / "bad.toml"
     bad.write_text("[funnel]\nhalf_angle_deg = 120\n")
