@@ -94,15 +94,20 @@ def compiled_stage_derivatives(problem: DockingProblem) -> dict[str, ca.Function
     Returns
     -------
     dict of casadi.Function
-        Same keys as :func:`stage_derivatives`.
+        The keys of :func:`stage_derivatives`, and ``stage`` and ``final`` (the problem's stage and
+        terminal functions, compiled).
     """
     def build():
         # a warm run loads the libraries by a hash of the stage functions and of the code deriving them,
         # without differentiating and generating C again (about a second)
-        inputs = [problem.stage.serialize(), problem.final.serialize(), inspect.getsource(stage_derivatives)]
-        loaded = compile_derived(inputs, lambda: list(stage_derivatives(problem.stage, problem.final).values()),
-                                 FAST_BUILD_FLAGS, description="compiling the docking stage derivatives (cached)")
-        return dict(zip(_DERIVATIVES, loaded, strict=True))
+        inputs = [problem.stage.serialize(), problem.final.serialize(), inspect.getsource(stage_derivatives),
+                  inspect.getsource(compiled_stage_derivatives)]
+        # the stage and terminal functions themselves too: IPOPT evaluates the objective and the
+        # constraints once or twice per iteration, 0.9 s of a 5 s solve in the virtual machine
+        loaded = compile_derived(
+            inputs, lambda: [*stage_derivatives(problem.stage, problem.final).values(), problem.stage, problem.final],
+            FAST_BUILD_FLAGS, description="compiling the docking stage derivatives (cached)")
+        return dict(zip((*_DERIVATIVES, "stage", "final"), loaded, strict=True))
 
     return problem.memo(("compiled_stage_derivatives",), build)
 
@@ -127,7 +132,8 @@ def nlp_derivatives(problem: DockingProblem, compiled: bool = True) -> dict[str,
         the decision vector (``layout.size``) and ``p = [x0; c]``; and FATROP's signatures
         ``"fatrop_grad_f": (x, p) -> grad_f_x`` and ``"fatrop_hess_l": (x, p, lam_f, lam_g) ->
         (grad_gamma_x, hess_gamma_x_x)`` (gradient of the Lagrangian, full Hessian). See
-        :func:`solver_options`.
+        :func:`solver_options`. Compiled, also ``"nlp_f": (x, p) -> f`` and ``"nlp_g": (x, p) -> g``,
+        the NLP's objective and constraints from the compiled stage functions.
     """
     if not compiled:
         return _assemble(problem, stage_derivatives(problem.stage, problem.final))
@@ -193,8 +199,15 @@ def _assemble(problem, d: dict[str, ca.Function]) -> dict[str, ca.Function]:
         "nlp_hess_l", [w, p, lam_f, lam_g], [grad_lagrangian, upper + upper.T - ca.diag(ca.diag(upper))],
         ["x", "p", "lam_f", "lam_g"], ["grad_gamma_x", "hess_gamma_x_x"])
     fatrop_grad_f = ca.Function("nlp_grad_f", [w, p], [gradient], ["x", "p"], ["grad_f_x"])
-    return {"grad_f": grad_f, "jac_g": jac_g, "hess_lag": hess_lag, "fatrop_grad_f": fatrop_grad_f,
-            "fatrop_hess_l": fatrop_hess_l}
+    out = {"grad_f": grad_f, "jac_g": jac_g, "hess_lag": hess_lag, "fatrop_grad_f": fatrop_grad_f,
+           "fatrop_hess_l": fatrop_hess_l}
+    if "stage" in d:  # the compiled stage function: the objective and the constraints, as problem.nlp
+        G_stages, F_stages = d["stage"].map(N)(Z, ZN, P)[:2]
+        g_final, f_final = d["final"](zN, P)
+        out["nlp_f"] = ca.Function("nlp_f", [w, p], [ca.sum2(F_stages) + f_final], ["x", "p"], ["f"])
+        out["nlp_g"] = ca.Function("nlp_g", [w, p], [ca.vertcat(w[:nx] - x0, ca.vec(G_stages), g_final)],
+                                   ["x", "p"], ["g"])
+    return out
 
 
 def solver_options(derivatives: dict[str, ca.Function], solver: str) -> dict:
@@ -214,9 +227,13 @@ def solver_options(derivatives: dict[str, ca.Function], solver: str) -> dict:
     dict
         Options to merge into the solver's.
     """
+    # the objective and the constraints go into the solver's function cache, under the names it would
+    # give the functions it builds from the NLP (the NLP itself stays the solver's oracle)
+    values = {name: derivatives[name] for name in ("nlp_f", "nlp_g") if name in derivatives}
     if solver == "ipopt":
-        return {name: derivatives[name] for name in ("grad_f", "jac_g", "hess_lag")}
+        return {**{name: derivatives[name] for name in ("grad_f", "jac_g", "hess_lag")},
+                **({"cache": values} if values else {})}
     if solver == "fatrop":
         return {"cache": {"nlp_grad_f": derivatives["fatrop_grad_f"], "nlp_jac_g": derivatives["jac_g"],
-                          "nlp_hess_l": derivatives["fatrop_hess_l"]}}
+                          "nlp_hess_l": derivatives["fatrop_hess_l"], **values}}
     raise ValueError(f"solver must be 'ipopt' or 'fatrop', not {solver!r}")

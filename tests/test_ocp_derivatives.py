@@ -9,7 +9,7 @@ from auvsym import ocp
 from auvsym.codegen import compile_functions
 from auvsym.codegen.build import FAST_BUILD_FLAGS, generate_c
 from auvsym.codegen.cache import cache_key, is_cached
-from auvsym.ocp.derivatives import nlp_derivatives
+from auvsym.ocp.derivatives import nlp_derivatives, solver_options
 from auvsym.ocp.guess import autopilot_guess
 
 
@@ -49,6 +49,12 @@ def test_assembled_derivatives_equal_casadi_differentiation_of_the_whole_nlp(pro
     # the block structure loses no structural nonzero and adds none
     assert jac.sparsity() == ca.DM(jac0).sparsity()
     assert hess.sparsity() == ca.DM(hess0).sparsity()
+    if compiled:  # the objective and constraints the solvers evaluate, from the compiled stage functions
+        assert set(solver_options(d, "ipopt")["cache"]) == {"nlp_f", "nlp_g"}
+        assert float(d["nlp_f"](w, p)) == pytest.approx(float(f0), rel=1e-13)
+        np.testing.assert_allclose(np.array(d["nlp_g"](w, p)).ravel(), np.array(g0).ravel(), rtol=1e-13, atol=1e-13)
+    else:
+        assert "nlp_f" not in d and "nlp_g" not in d
 
 
 @pytest.mark.parametrize("solver", ["ipopt", "fatrop"])
