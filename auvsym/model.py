@@ -345,17 +345,19 @@ def _build_6dof(vehicle: Vehicle, opts: ModelOptions) -> Model:
     terms = out.terms
     if opts.roll == "locked":
         # Seed ch. 5: p = phi = 0 and K = 0; the roll row becomes p_dot = 0 and phi_dot = 0.
-        zero = {s.p: 0, s.phi: 0}
-        forcing = forcing.subs(zero)
+        # xreplace, not subs: the same expressions for a symbol -> number rule (their srepr, hence the
+        # generated code, is compared in the tests), without subs' matching (a third of the build time)
+        zero = {s.p: sp.S.Zero, s.phi: sp.S.Zero}
+        forcing = forcing.xreplace(zero)
         forcing[3] = 0
         mass = mass.copy()
         mass[3, :] = sp.zeros(1, 6)
         mass[:, 3] = sp.zeros(6, 1)
         mass[3, 3] = 1
-        kinematics = kinematics.subs(zero)
+        kinematics = kinematics.xreplace(zero)
         kinematics[3] = 0
         inert = ("p", "phi")
-        terms = [replace_expr(t, t.expression.subs(zero)) for t in terms if t.equation != "roll"]
+        terms = [replace_expr(t, t.expression.xreplace(zero)) for t in terms if t.equation != "roll"]
         terms = [t for t in terms if t.expression != 0]
     return _freeze(vehicle, opts, STATES[6], input_names, s, u_in, mass, forcing, kinematics, terms, inert)
 
