@@ -17,6 +17,7 @@ while compiling the N-fold unrolled NLP instead takes minutes.
 from __future__ import annotations
 
 import inspect
+import marshal
 from typing import TYPE_CHECKING
 
 import casadi as ca
@@ -100,8 +101,8 @@ def compiled_stage_derivatives(problem: DockingProblem) -> dict[str, ca.Function
     def build():
         # a warm run loads the libraries by a hash of the stage functions and of the code deriving them,
         # without differentiating and generating C again (about a second)
-        inputs = [problem.stage.serialize(), problem.final.serialize(), inspect.getsource(stage_derivatives),
-                  inspect.getsource(compiled_stage_derivatives)]
+        inputs = [problem.stage.serialize(), problem.final.serialize(), _code(stage_derivatives),
+                  _code(compiled_stage_derivatives)]
         # the stage and terminal functions themselves too: IPOPT evaluates the objective and the
         # constraints once or twice per iteration, 0.9 s of a 5 s solve in the virtual machine
         loaded = compile_derived(
@@ -110,6 +111,14 @@ def compiled_stage_derivatives(problem: DockingProblem) -> dict[str, ca.Function
         return dict(zip((*_DERIVATIVES, "stage", "final"), loaded, strict=True))
 
     return problem.memo(("compiled_stage_derivatives",), build)
+
+
+def _code(function) -> str:
+    """The source of ``function``, or its bytecode where the source is not installed (part of a cache key)."""
+    try:
+        return inspect.getsource(function)
+    except (OSError, TypeError):
+        return marshal.dumps(function.__code__).hex()
 
 
 def nlp_derivatives(problem: DockingProblem, compiled: bool = True) -> dict[str, ca.Function]:
