@@ -43,7 +43,7 @@ __getattr__, __dir__ = attach(globals(), {
     "signal_units": ".state_space", "with_units": ".state_space",
     "CONTROLLERS": ".tuning", "NonlinearStep": ".tuning", "PidDesign": ".tuning", "PidSpec": ".tuning",
     "depth_plant": ".tuning", "evaluate_gains": ".tuning", "nonlinear_step": ".tuning", "seed_gains": ".tuning",
-    "step_metrics": ".tuning", "tune_pid": ".tuning", "tune_schedule": ".tuning"})
+    "step_metrics": ".tuning", "tune_pid": ".tuning", "tune_schedule": ".schedule"})
 
 if TYPE_CHECKING:
     from .analysis import (
@@ -64,7 +64,7 @@ if TYPE_CHECKING:
     from .operating_point import OperatingPoint, TrimInfeasibleError, trim, trim_sweep
     from .options import ACTUATOR_SETS, AXES
     from .robust import RobustReport, verify_design
-    from .schedule import GainSchedule, ScheduleSpec, tune_gain_schedule
+    from .schedule import GainSchedule, ScheduleSpec, tune_gain_schedule, tune_schedule
     from .state_space import (
         OUTPUTS,
         SIGNAL_UNITS,
@@ -86,5 +86,4 @@ if TYPE_CHECKING:
         seed_gains,
         step_metrics,
         tune_pid,
-        tune_schedule,
     )

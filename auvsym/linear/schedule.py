@@ -42,7 +42,8 @@ from .tuning import PidDesign, PidSpec, design_trim, fin_sign, tune_pid
 if TYPE_CHECKING:
     from ..sim.autopilots import AutopilotConfig
 
-__all__ = ["ScheduleSpec", "GainSchedule", "HandoverCheck", "SlowdownRun", "tune_gain_schedule", "handover_band"]
+__all__ = ["ScheduleSpec", "GainSchedule", "HandoverCheck", "SlowdownRun", "tune_gain_schedule", "tune_schedule",
+           "handover_band"]
 
 #: Fraction of an actuator's range a trim may use and leave the rest to control.
 _TRIM_RESERVE = 0.8
@@ -495,3 +496,30 @@ def tune_gain_schedule(model: Model, speeds: Iterable[float], controller: str = 
                           f"{grid[0]:g}-{grid[-1]:g} m/s" + (f" ({skipped[0][1]})" if skipped else ""))
     used = band or (designs[0].cmap.band if designs else (0.6, 1.2))
     return GainSchedule(tuple(designs), tuple(headings), tuple(used), spec, model, tuple(skipped))
+
+
+def tune_schedule(model: Model, speeds: Iterable[float], controller: str = "vctt", *, depth: float = 10.0,
+                  spec: PidSpec | None = None, band: tuple[float, float] | None = None) -> GainSchedule:
+    """A gain schedule of depth PIDs over ``speeds`` (:func:`auvsym.linear.schedule.tune_gain_schedule`).
+
+    Parameters
+    ----------
+    model : Model
+        A model with the actuators ``controller`` uses.
+    speeds : iterable of float, length n
+        Trim speeds [m/s], increasing.
+    controller : {"fins", "vctt", "combined"}
+        See the module docstring.
+    depth : float
+        Trim depth [m].
+    spec : PidSpec, optional
+        Targets, as in :func:`tune_pid`.
+    band : tuple of float, optional
+        Hand-over band of a combined schedule [m/s] (default chosen from the vehicle).
+
+    Returns
+    -------
+    GainSchedule
+        Iterates over its :class:`PidDesign` s.
+    """
+    return tune_gain_schedule(model, speeds, controller, depth=depth, spec=spec, band=band)

@@ -44,7 +44,7 @@ nonlinear check runs :func:`auvsym.simulate` with it.
 from __future__ import annotations
 
 import warnings
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
@@ -61,10 +61,9 @@ from .operating_point import OperatingPoint, trim
 if TYPE_CHECKING:
     from ..sim.autopilots import AutopilotConfig
     from ..vehicle import Vehicle
-    from .schedule import GainSchedule
 
 __all__ = ["CONTROLLERS", "OBJECTIVES", "PidSpec", "PidDesign", "NonlinearStep", "depth_plant", "pid_loop",
-           "tune_pid", "tune_schedule", "evaluate_gains", "nonlinear_step", "noise_run", "seed_gains",
+           "tune_pid", "evaluate_gains", "nonlinear_step", "noise_run", "seed_gains",
            "step_metrics", "design_trim", "fin_sign"]
 
 #: Depth controller name -> (actuator set used for the trim, gain units).
@@ -856,35 +855,6 @@ def evaluate_gains(model: Model, gains: Sequence[float], controller: str, *, spe
     if candidate is None:
         return None
     return _design(model, op, cmap, plant, candidate, headroom, spec, controller)
-
-
-def tune_schedule(model: Model, speeds: Iterable[float], controller: str = "vctt", *, depth: float = 10.0,
-                  spec: PidSpec | None = None, band: tuple[float, float] | None = None) -> GainSchedule:
-    """A gain schedule of depth PIDs over ``speeds`` (:func:`auvsym.linear.schedule.tune_gain_schedule`).
-
-    Parameters
-    ----------
-    model : Model
-        A model with the actuators ``controller`` uses.
-    speeds : iterable of float, length n
-        Trim speeds [m/s], increasing.
-    controller : {"fins", "vctt", "combined"}
-        See the module docstring.
-    depth : float
-        Trim depth [m].
-    spec : PidSpec, optional
-        Targets, as in :func:`tune_pid`.
-    band : tuple of float, optional
-        Hand-over band of a combined schedule [m/s] (default chosen from the vehicle).
-
-    Returns
-    -------
-    GainSchedule
-        Iterates over its :class:`PidDesign` s.
-    """
-    from .schedule import tune_gain_schedule
-
-    return tune_gain_schedule(model, speeds, controller, depth=depth, spec=spec, band=band)
 
 
 def seed_gains(model: Model, controller: str) -> tuple[float, float, float]:
