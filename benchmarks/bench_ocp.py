@@ -1,21 +1,20 @@
-"""Docking OCP benchmarks (D1-D5): cold and warm solve times, iterations, closed-loop errors, the Hessian
-choice, the real-time MPC and the seeded Monte-Carlo capture study.
+"""Docking OCP benchmarks (D1-D5): cold and warm solve times, iterations, closed-loop errors, the Hessian choice,
+the real-time MPC and the seeded Monte-Carlo capture study.
 
-Each problem is solved by the tuned path (autopilot guess, IPOPT/FATROP options of ocp.solve, IPOPT with
-the compiled stage derivatives of ocp.derivatives), by the same solve with CasADi differentiating the
-whole NLP in its virtual machine, and by a baseline measured in the same run (IPOPT with default options
-and CasADi's derivatives, from a straight-line guess); times are printed with their ratios. The first
-run of a model structure compiles its stage derivatives (~20-40 s, cached); build times exclude it. "D3"
-flies the D2 (N = 50) optimum through cross-currents the plan did not know: TVLQR only, a receding-
-horizon MPC that re-solves with IPOPT, and the real-time iteration (ocp.realtime: one HPIPM QP per
-sample, a soft-constrained IPOPT re-solve when it fails), both re-planning in the current they estimate
-from the measured motion (ocp.estimation), with the hull rule for capture. "H" compares IPOPT's exact
-Hessian with its limited-memory (L-BFGS) approximation on D2 in the same run. "D5" runs the seeded study
-(``D5_RUNS`` runs, default 40, on ``D5_WORKERS`` processes, default 2) and writes
-``dock_study_bench.csv`` and its capture map. "S10" runs the ten perturbed scenarios of
-``benchmarks/dock_scenarios`` (issue 20) through ``auvsym dock`` and prints each one's verdict,
-clearance and wall time against its solver guard. Run: ``PYTHONPATH=. python benchmarks/bench_ocp.py [D1
-D2 H D5 S10 ...]``.
+Each problem is solved by the tuned path (autopilot guess, IPOPT/FATROP options of ocp.solve, IPOPT with the
+compiled stage derivatives of ocp.derivatives), by the same solve with CasADi differentiating the whole NLP in
+its virtual machine, and by a baseline measured in the same run (IPOPT with default options and CasADi's
+derivatives, from a straight-line guess); times are printed with their ratios. The first run of a model
+structure compiles its stage derivatives (~20-40 s, cached); build times exclude it. "D3" flies the bundled
+default plan (the robust path, as auvsym dock plans it) through cross-currents the plan did not know: TVLQR
+only, a receding-horizon MPC that re-solves with IPOPT, and the real-time iteration (ocp.realtime: one HPIPM
+QP per sample, a soft-constrained IPOPT re-solve when it fails), both re-planning in the current they estimate
+from the measured motion (ocp.estimation), with the hull rule for capture. "H" compares IPOPT's exact Hessian
+with its limited-memory (L-BFGS) approximation on D2 in the same run. "D5" runs the seeded study (``D5_RUNS``
+runs, default 40, on ``D5_WORKERS`` processes, default 2) and writes ``dock_study_bench.csv`` and its capture
+map. "S10" runs the ten perturbed scenarios of ``benchmarks/dock_scenarios`` (issue 20) through ``auvsym
+dock`` and prints each one's verdict, clearance and wall time against its solver guard. Run: ``PYTHONPATH=.
+python benchmarks/bench_ocp.py [D1 D2 D3 H D5 S10 ...]``.
 """
 
 from __future__ import annotations
@@ -190,12 +189,15 @@ def main(selected):
             continue
         result = run(name, scenario)
         run(name, scenario, "fatrop")
-        if result and name.startswith("D2"):
-            # D3 on the bundled N = 50 problem; on D2 (N = 100) the 0.2 m/s beam current only, for the
-            # real-time iteration's time per sample at the issue's horizon
-            currents = ([(s, a) for s in (0.1, 0.2, 0.3) for a in (90, 45)] if "N = 50" in name else [(0.2, 90)])
-            for speed, angle in currents:
-                cross_current(result, speed, angle)
+        if result and name.startswith("D2 descend"):
+            cross_current(result, 0.2, 90)  # the real-time iteration's time per sample at N = 100
+    if not selected or "D3" in selected:
+        # the bundled default as auvsym dock plans it (the robust path sizes the horizon)
+        from auvsym.ocp.plan import plan
+
+        planned = plan(ocp.load_scenario("default"))
+        for speed, angle in [(s, a) for s in (0.1, 0.2, 0.3) for a in (90, 45)]:
+            cross_current((planned.problem, planned.solution), speed, angle)
     if not selected or "H" in selected:
         hessian_comparison()
     if not selected or "D5" in selected:
