@@ -16,19 +16,23 @@ while compiling the N-fold unrolled NLP instead takes minutes.
 
 from __future__ import annotations
 
+import inspect
+import marshal
 from typing import TYPE_CHECKING
 
 import casadi as ca
 
-from auvsym.codegen import compile_functions
-from auvsym.codegen.build import FAST_BUILD_FLAGS, generate_c
-from auvsym.codegen.cache import cached_library
+from auvsym.codegen.build import FAST_BUILD_FLAGS
+from auvsym.codegen.derived import compile_derived
 
 if TYPE_CHECKING:
     from .problem import DockingProblem
 
 __all__ = ["stage_derivatives", "compiled_stage_derivatives", "nlp_derivatives", "solver_options",
-           "stage_jacobian_rows", "compiled_nlp"]
+           "stage_jacobian_rows"]
+
+#: the keys of :func:`stage_derivatives`, in its order
+_DERIVATIVES = ("stage_grad", "stage_jac", "stage_hess", "final_grad", "final_jac", "final_hess")
 
 
 def stage_derivatives(stage: ca.Function, final: ca.Function) -> dict[str, ca.Function]:
@@ -91,15 +95,30 @@ def compiled_stage_derivatives(problem: DockingProblem) -> dict[str, ca.Function
     Returns
     -------
     dict of casadi.Function
-        Same keys as :func:`stage_derivatives`.
+        The keys of :func:`stage_derivatives`, and ``stage`` and ``final`` (the problem's stage and
+        terminal functions, compiled).
     """
     def build():
-        functions = stage_derivatives(problem.stage, problem.final)
-        loaded = compile_functions(list(functions.values()), FAST_BUILD_FLAGS,
-                                   description="compiling the docking stage derivatives (cached)")
-        return dict(zip(functions, loaded, strict=True))
+        # a warm run loads the libraries by a hash of the stage functions and of the code deriving them,
+        # without differentiating and generating C again (about a second)
+        inputs = [problem.stage.serialize(), problem.final.serialize(), _code(stage_derivatives),
+                  _code(compiled_stage_derivatives)]
+        # the stage and terminal functions themselves too: IPOPT evaluates the objective and the
+        # constraints once or twice per iteration, 0.9 s of a 5 s solve in the virtual machine
+        loaded = compile_derived(
+            inputs, lambda: [*stage_derivatives(problem.stage, problem.final).values(), problem.stage, problem.final],
+            FAST_BUILD_FLAGS, description="compiling the docking stage derivatives (cached)")
+        return dict(zip((*_DERIVATIVES, "stage", "final"), loaded, strict=True))
 
     return problem.memo(("compiled_stage_derivatives",), build)
+
+
+def _code(function) -> str:
+    """The source of ``function``, or its bytecode where the source is not installed (part of a cache key)."""
+    try:
+        return inspect.getsource(function)
+    except (OSError, TypeError):
+        return marshal.dumps(function.__code__).hex()
 
 
 def nlp_derivatives(problem: DockingProblem, compiled: bool = True) -> dict[str, ca.Function]:
@@ -122,7 +141,8 @@ def nlp_derivatives(problem: DockingProblem, compiled: bool = True) -> dict[str,
         the decision vector (``layout.size``) and ``p = [x0; c]``; and FATROP's signatures
         ``"fatrop_grad_f": (x, p) -> grad_f_x`` and ``"fatrop_hess_l": (x, p, lam_f, lam_g) ->
         (grad_gamma_x, hess_gamma_x_x)`` (gradient of the Lagrangian, full Hessian). See
-        :func:`solver_options`.
+        :func:`solver_options`. Compiled, also ``"nlp_f": (x, p) -> f`` and ``"nlp_g": (x, p) -> g``,
+        the NLP's objective and constraints from the compiled stage functions.
     """
     if not compiled:
         return _assemble(problem, stage_derivatives(problem.stage, problem.final))
@@ -188,8 +208,15 @@ def _assemble(problem, d: dict[str, ca.Function]) -> dict[str, ca.Function]:
         "nlp_hess_l", [w, p, lam_f, lam_g], [grad_lagrangian, upper + upper.T - ca.diag(ca.diag(upper))],
         ["x", "p", "lam_f", "lam_g"], ["grad_gamma_x", "hess_gamma_x_x"])
     fatrop_grad_f = ca.Function("nlp_grad_f", [w, p], [gradient], ["x", "p"], ["grad_f_x"])
-    return {"grad_f": grad_f, "jac_g": jac_g, "hess_lag": hess_lag, "fatrop_grad_f": fatrop_grad_f,
-            "fatrop_hess_l": fatrop_hess_l}
+    out = {"grad_f": grad_f, "jac_g": jac_g, "hess_lag": hess_lag, "fatrop_grad_f": fatrop_grad_f,
+           "fatrop_hess_l": fatrop_hess_l}
+    if "stage" in d:  # the compiled stage function: the objective and the constraints, as problem.nlp
+        G_stages, F_stages = d["stage"].map(N)(Z, ZN, P)[:2]
+        g_final, f_final = d["final"](zN, P)
+        out["nlp_f"] = ca.Function("nlp_f", [w, p], [ca.sum2(F_stages) + f_final], ["x", "p"], ["f"])
+        out["nlp_g"] = ca.Function("nlp_g", [w, p], [ca.vertcat(w[:nx] - x0, ca.vec(G_stages), g_final)],
+                                   ["x", "p"], ["g"])
+    return out
 
 
 def solver_options(derivatives: dict[str, ca.Function], solver: str) -> dict:
@@ -209,54 +236,13 @@ def solver_options(derivatives: dict[str, ca.Function], solver: str) -> dict:
     dict
         Options to merge into the solver's.
     """
+    # the objective and the constraints go into the solver's function cache, under the names it would
+    # give the functions it builds from the NLP (the NLP itself stays the solver's oracle)
+    values = {name: derivatives[name] for name in ("nlp_f", "nlp_g") if name in derivatives}
     if solver == "ipopt":
-        return {name: derivatives[name] for name in ("grad_f", "jac_g", "hess_lag")}
+        return {**{name: derivatives[name] for name in ("grad_f", "jac_g", "hess_lag")},
+                **({"cache": values} if values else {})}
     if solver == "fatrop":
         return {"cache": {"nlp_grad_f": derivatives["fatrop_grad_f"], "nlp_jac_g": derivatives["jac_g"],
-                          "nlp_hess_l": derivatives["fatrop_hess_l"]}}
+                          "nlp_hess_l": derivatives["fatrop_hess_l"], **values}}
     raise ValueError(f"solver must be 'ipopt' or 'fatrop', not {solver!r}")
-
-
-def compiled_nlp(problem: DockingProblem) -> dict:
-    """``problem.nlp`` with its cost and constraints evaluated by compiled code: the same stage and terminal
-    functions, only their values (no derivatives), compiled to C (cached by hash, like the derivatives)
-    and mapped over the horizon. The same numbers as ``problem.nlp``, without CasADi's virtual machine in
-    the solver's function and line-search evaluations.
-
-    For IPOPT only, with the derivatives of :func:`nlp_derivatives` passed as options: differentiating it
-    would differentiate through the compiled calls, and FATROP's structure detection needs the symbolic
-    graph of ``problem.nlp``.
-
-    Parameters
-    ----------
-    problem : ocp.problem.DockingProblem
-
-    Returns
-    -------
-    dict
-        ``{"x": w, "p": [x0; c], "f", "g"}`` (MX), the same signature and values as ``problem.nlp``.
-    """
-    def build():
-        lay, dyn = problem.layout, problem.dyn
-        stage, final = problem.stage, problem.final
-        z, zn, P = (ca.SX.sym(stage.name_in(i), stage.sparsity_in(i)) for i in range(3))
-        zN = ca.SX.sym("zN", final.sparsity_in(0))
-        g, f = stage(z, zn, P)[:2]
-        values = [ca.Function("dock_stage_values", [z, zn, P], [g, f], ["z", "zn", "P"], ["g", "f"]),
-                  ca.Function("dock_final_values", [zN, P], list(final(zN, P)), ["zN", "P"], ["g", "f"])]
-        loaded = compile_functions(values, description="compiling the docking stage values (cached)")
-        # IPOPT builds (never calls) a function of the Lagrangian's gradient from the NLP, so the compiled
-        # values must declare derivatives: finite differences, never evaluated (every derivative IPOPT
-        # uses comes from nlp_derivatives through its options)
-        stage_values, final_values = (
-            f if f is c else ca.external(f.name(), str(cached_library(generate_c(f))), {"enable_fd": True})
-            for f, c in zip(values, loaded, strict=True))
-        x0, c = ca.MX.sym("x0", dyn.nx), ca.MX.sym("c", dyn.nc)
-        w = ca.MX.sym("w", lay.size)
-        P = problem.stage_parameters(c)
-        Z, ZN, zN = problem.stage_variables(w)
-        G, F = stage_values.map(lay.N)(Z, ZN, P)
-        gN, fN = final_values(zN, P)
-        return {"x": w, "p": ca.vertcat(x0, c), "f": ca.sum2(F) + fN, "g": ca.vertcat(w[:dyn.nx] - x0, ca.vec(G), gN)}
-
-    return problem.memo(("compiled_nlp",), build)
