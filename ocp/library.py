@@ -9,9 +9,12 @@ the current along and across the dock axis [m/s]), compared by a distance normal
 sampled spans, and warm-started from its nearest plan(s): the reduced states of every stored node are
 shifted by the start offset, fading linearly to nothing at the dock (so the end stays in the dock), the
 shifted plans of the neighbours are blended with inverse-distance weights, and IPOPT re-solves from
-there with the nearest plan's multipliers (:func:`warm_start`, :func:`solve_from_library`). The re-solve
-is a full solve of the same NLP: the library changes where the solver starts, never the optimum it is
-held to.
+there with the nearest plan's multipliers (:func:`warm_start`, :func:`solve_from_library`; the second
+nearest plan if that re-solve fails, then the robust path of :func:`auvsym.ocp.plan.plan`). The re-solve
+is a full solve of the same NLP: the library changes where the solver starts, never the problem it
+solves. The problem is not convex, so a start elsewhere may end in another local optimum: on the small
+vertical-plane problem the re-solves met the cold solves' optima within 1e-7; on D1/D2 at N = 100 the
+cold solves of new starts often stopped at 500 iterations where the library's converged.
 
 A library is one compressed ``.npz`` (NumPy only, no pickles) under the cache folder
 (:func:`auvsym.codegen.cache.cache_dir` ``/plans/<scenario>.npz``), written atomically (a temporary
