@@ -152,6 +152,19 @@ def test_cli_dock_writes_netcdf_with_the_same_numbers_as_csv(tmp_path, capsys):
             assert np.allclose(data.variables[base][:], table[:, j], rtol=1e-8, atol=1e-12)
 
 
+def test_cli_dock_exits_1_when_the_plan_does_not_fly(tmp_path, monkeypatch, capsys):
+    # the closed loop flies through a current the plan did not know (along the axis: in too fast)
+    real = verify.track_tvlqr
+    monkeypatch.setattr(verify, "track_tvlqr", lambda problem, solution: real(
+        problem, solution, verify.make_truth(problem, current=[0.15, 0.0])))
+    out = tmp_path / "plan.csv"
+    assert auvsym.cli.main(["dock", "vertical_plane", "--no-plot", "--out", str(out)]) == 1
+    last = capsys.readouterr().err.strip().splitlines()[-1]  # after any background-build notes
+    assert last.startswith("auvsym dock: scenario vertical_plane: the plan's closed loop was not captured")
+    assert "MISSED" in last
+    assert out.exists()  # written for inspection, the exit code says it is not a result
+
+
 def test_cli_dock_timings_prints_every_phase_and_no_plot_writes_no_figure(tmp_path, capsys):
     from auvsym.cli.dock import PHASES
 

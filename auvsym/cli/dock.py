@@ -137,12 +137,16 @@ def _dock_phases(args, phase) -> int:
         csv = write_trajectory(Path(args.out) if args.out else folder / "trajectory.csv", problem, solution)
     if args.no_plot:
         print(f"wrote {csv}")
-        return 0
-    with phase("plot"):
-        from auvsym.ocp.plots import write_plots  # matplotlib: only for a run that plots
+    else:
+        with phase("plot"):
+            from auvsym.ocp.plots import write_plots  # matplotlib: only for a run that plots
 
-        figures = write_plots(folder, problem, solution, outcome)
-    print(f"wrote {csv} and {len(figures)} figures in {folder}/")
+            figures = write_plots(folder, problem, solution, outcome)
+        print(f"wrote {csv} and {len(figures)} figures in {folder}/")
+    if not outcome.captured:  # the plan is written for inspection, but it did not fly: not a result
+        print(f"auvsym dock: scenario {scenario.name}: the plan's closed loop was not captured "
+              f"({outcome.summary()})", file=sys.stderr)
+        return 1
     return 0
 
 
