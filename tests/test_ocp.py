@@ -152,6 +152,7 @@ def test_cli_dock_writes_netcdf_with_the_same_numbers_as_csv(tmp_path, capsys):
             assert np.allclose(data.variables[base][:], table[:, j], rtol=1e-8, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_cli_dock_exits_1_when_the_plan_does_not_fly(tmp_path, monkeypatch, capsys):
     # the closed loop flies through a current the plan did not know (along the axis: in too fast)
     real = verify.track_tvlqr

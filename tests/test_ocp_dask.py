@@ -12,6 +12,7 @@ def small():
     return ocp.load_scenario("vertical_plane").with_changes(discretisation={"intervals": 30})
 
 
+@pytest.mark.slow  # a local cluster starts: a few seconds
 def test_dask_study_matches_the_local_study(small):
     options = StudyOptions(range=(15.0, 20.0), depth_offset=1.0, speed=(0.8, 1.0), current_speed=0.05)
     local = run_study(small, runs=2, seed=11, options=options)
@@ -26,6 +27,7 @@ def test_dask_study_matches_the_local_study(small):
     assert remote.capture_probability == local.capture_probability
 
 
+@pytest.mark.slow
 def test_dask_study_interrupted_keeps_the_finished_runs(small, monkeypatch):
     import dask.distributed
 
