@@ -36,7 +36,7 @@ from ..errors import AuvsymError
 from ..io import probe_writable
 
 __all__ = ["GENERATOR_VERSION", "CFLAGS", "CompilerNotFound", "CompileStopped", "cache_dir", "compiler",
-           "compiler_identity", "is_cached", "cache_key", "cached_library", "entry_is_valid"]
+           "compiler_identity", "is_cached", "cache_key", "digest", "cached_library", "entry_is_valid"]
 
 #: Bumped whenever the generated code or its build changes in a way the C text does not capture.
 GENERATOR_VERSION = "1"
@@ -140,11 +140,26 @@ def cache_key(source: str, flags: tuple[str, ...] = CFLAGS) -> str:
     CompilerNotFound
         The compiler is not on the PATH.
     """
-    digest = hashlib.sha256()
-    for part in (source, GENERATOR_VERSION, compiler_identity(), " ".join(flags + _LIBS)):
-        digest.update(part.encode("utf-8"))
-        digest.update(b"\0")
-    return digest.hexdigest()
+    return digest((source, GENERATOR_VERSION, compiler_identity(), " ".join(flags + _LIBS)))
+
+
+def digest(parts) -> str:
+    """SHA-256 of text parts, each followed by a NUL (so no two part lists share a digest).
+
+    Parameters
+    ----------
+    parts : iterable of str
+
+    Returns
+    -------
+    str
+        64 hexadecimal digits.
+    """
+    sha = hashlib.sha256()
+    for part in parts:
+        sha.update(part.encode("utf-8"))
+        sha.update(b"\0")
+    return sha.hexdigest()
 
 
 def _sha256_file(path: Path) -> str:

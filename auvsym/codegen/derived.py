@@ -13,7 +13,6 @@ and compiling as before (and rewrites the index).
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import tempfile
@@ -22,7 +21,7 @@ from collections.abc import Callable
 import casadi as ca
 
 from .build import CFLAGS, compile_functions, generate_c
-from .cache import GENERATOR_VERSION, CompilerNotFound, cache_dir, cache_key, compiler_identity, entry_is_valid
+from .cache import GENERATOR_VERSION, CompilerNotFound, cache_dir, cache_key, compiler_identity, digest, entry_is_valid
 
 __all__ = ["compile_derived", "derived_key"]
 
@@ -48,11 +47,7 @@ def derived_key(inputs: list[str], flags: tuple[str, ...] = CFLAGS) -> str:
     ------
     CompilerNotFound
     """
-    digest = hashlib.sha256()
-    for part in (*inputs, ca.__version__, GENERATOR_VERSION, compiler_identity(), " ".join(flags)):
-        digest.update(part.encode("utf-8"))
-        digest.update(b"\0")
-    return digest.hexdigest()
+    return digest((*inputs, ca.__version__, GENERATOR_VERSION, compiler_identity(), " ".join(flags)))
 
 
 def _load_index(path) -> list[ca.Function] | None:
