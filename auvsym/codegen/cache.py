@@ -30,6 +30,7 @@ import tempfile
 import threading
 import uuid
 import warnings
+from collections.abc import Iterable
 from pathlib import Path
 
 from ..errors import AuvsymError
@@ -143,7 +144,7 @@ def cache_key(source: str, flags: tuple[str, ...] = CFLAGS) -> str:
     return digest((source, GENERATOR_VERSION, compiler_identity(), " ".join(flags + _LIBS)))
 
 
-def digest(parts) -> str:
+def digest(parts: Iterable[str]) -> str:
     """SHA-256 of text parts, each followed by a NUL (so no two part lists share a digest).
 
     Parameters
