@@ -40,7 +40,7 @@ __all__ = ["run_mpc"]
 def run_mpc(problem: DockingProblem, solution: Solution, plant: Truth | None = None, period: float = 1.0,
             solver: str = "ipopt", heading_limit: float = math.radians(5), min_horizon: float | None = None,
             real_time: bool = False, mpc_problem: DockingProblem | None = None, estimate_current: bool = True,
-            noise_seed: int = 0, rti: RealTimeIteration | None = None
+            noise_seed: int = 0, rti: RealTimeIteration | None = None, max_iter: int | None = None
             ) -> tuple[DockingOutcome, list[float], list[int], list[bool]]:
     """Receding-horizon MPC: every ``period`` s re-solve from the measured state (actuators fixed to their
     current values) in the estimated current (module docstring; or, with ``estimate_current`` False, the
@@ -82,6 +82,10 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Truth | None = N
     rti : RealTimeIteration, optional
         The real-time iteration to use with ``real_time`` (default: built here on the re-planning
         problem); pass one to read its phase times afterwards (:meth:`RealTimeIteration.phase_medians`).
+    max_iter : int, optional
+        Iteration budget of each re-solve (default: the solver's, 500). A re-plan that has not converged
+        within it keeps flying the previous plan's tail, as one that failed: the budget of a controller
+        that must answer within its period.
 
     Returns
     -------
@@ -90,7 +94,8 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Truth | None = N
     solve_times : list of float
         Wall time of every re-solve [s].
     iterations : list of int
-        Solver iterations of every re-solve (QP iterations with ``real_time``).
+        Solver iterations of every re-solve, spent whether it converged or not (QP iterations with
+        ``real_time``).
     resolved : list of bool
         Whether each re-plan was a full re-solve (always, unless ``real_time``: then the fallbacks).
     """
@@ -139,18 +144,20 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Truth | None = N
                 else None)
         if step is not None and step.success:
             plan = _plan(replanning, shifted, step.w, step.time, step.qp_iterations)
+            spent = step.qp_iterations
         else:
-            warm = Solver(replanning, solver, warm=True) if warm is None else warm
+            budget = None if max_iter is None else {f"{solver}.max_iter": int(max_iter)}
+            warm = Solver(replanning, solver, warm=True, options=budget) if warm is None else warm
             try:
                 plan = warm.solve(shifted, x0=X[:nx], a0=X[nx:], current=current)
-                elapsed = plan.solve_time
+                elapsed, spent = plan.solve_time, plan.iterations
             except InfeasibleError as exc:  # keep flying the old plan's tail if a re-solve fails
-                plan, elapsed = shifted, exc.solution.solve_time
+                plan, elapsed, spent = shifted, exc.solution.solve_time, exc.solution.iterations
             if step is not None:
                 elapsed += step.time
             plan = replace(plan, solve_time=elapsed)
         solve_times.append(plan.solve_time)
-        iterations.append(plan.iterations)
+        iterations.append(spent)
         resolved.append(step is None or not step.success)
     outcome = _outcome(problem, np.concatenate(times), np.vstack(states), plant.current, heading_limit)
     outcome = replace(outcome, current_estimates=np.array(estimates).reshape(-1, problem.dyn.nc))

@@ -76,6 +76,11 @@ class StudyOptions:
         Largest distance [m] of the TVLQR run from the plan before the case is flown by the MPC instead.
     mpc_period : float
         Re-planning period [s] of that MPC.
+    mpc_max_iter : int
+        Iteration budget of each of its re-solves (a re-plan not converged within it keeps the previous
+        plan's tail). Measured on D5 seed 0, case 0 (N = 125): with 500 iterations the re-solves took
+        15-28 s each, 530 s in all, and the run went through the wall; with 40, 0.7 s on average, 85 s,
+        captured.
     """
 
     range: tuple[float, float] = (20.0, 60.0)
@@ -90,6 +95,7 @@ class StudyOptions:
     #: by the receding-horizon MPC (re-planning every ``mpc_period`` s) and that outcome counts
     replan_deviation: float = 1.0
     mpc_period: float = 2.0
+    mpc_max_iter: int = 30
 
 
 def sample_cases(scenario: Scenario, runs: int, seed: int = 0,
@@ -248,7 +254,7 @@ def run_case(scenario: Scenario, case: dict, options: StudyOptions = StudyOption
     deviation = tracking_deviation(problem, solution, outcome)
     tvlqr_captured, controller = outcome.captured, "tvlqr"
     if deviation > options.replan_deviation or outcome.path.through_wall:
-        outcome = run_mpc(problem, solution, plant, period=options.mpc_period)[0]
+        outcome = run_mpc(problem, solution, plant, period=options.mpc_period, max_iter=options.mpc_max_iter)[0]
         controller = "mpc"
     result.update(converged=True, captured=outcome.captured, radial=outcome.radial if outcome.reached else math.nan,
                   heading_error=outcome.heading, entry_speed=outcome.speed, clearance=outcome.path.clearance,
@@ -355,34 +361,43 @@ class StudyResult:
         return sorted(ranking, key=lambda item: -abs(item[1]))
 
     def summary(self) -> str:
-        """A few lines for the terminal: runs and converged solves, capture probability with its 95 %
-        Wilson interval, closed-loop counts (TVLQR alone, re-planned by MPC), solve-time median and 95th
-        percentile [s], and the factors of :meth:`miss_factors`."""
+        """A few lines for the terminal: runs and converged solves (why the others have no plan), capture
+        probability with its 95 % Wilson interval (also of the physically possible runs alone), closed-loop
+        counts (TVLQR alone, re-planned by MPC), hull clearances, solve-time median and 95th percentile [s],
+        and the factors of :meth:`miss_factors`."""
         n = len(self.cases)
         captured = sum(c["captured"] for c in self.cases)
         converged = sum(c["converged"] for c in self.cases)
+        verdicts = [c.get("verdict", "") for c in self.cases if not c["converged"]]
+        lines = [f"{self.scenario}: {n} runs, solver converged in {converged}/{n}"
+                 + ("" if not verdicts else " (no plan: " + ", ".join(f"{v} {verdicts.count(v)}"
+                                                                     for v in sorted(set(verdicts))) + ")")]
+        impossible = [c for c in self.cases if c.get("verdict") == "impossible"]
+        if impossible:
+            lines.append(f"{len(impossible)} runs impossible before solving (physical check), e.g. run "
+                         f"{impossible[0]['index']}: {impossible[0]['reason']}")
         low, high = wilson_interval(captured, n)
-        times = np.array([c["solve_time"] for c in self.cases])
-        lines = [f"{self.scenario}: {n} runs, solver converged in {converged}/{n}",
-                 f"capture probability {captured / n:.3f} (95 % CI {low:.3f} - {high:.3f})",
-                 f"solve time median {np.median(times):.3f} s, 95th percentile {np.percentile(times, 95):.3f} s"]
+        lines.append(f"capture probability {captured / n:.3f} (95 % CI {low:.3f} - {high:.3f})")
+        possible = n - len(impossible)
+        if impossible and possible:
+            low, high = wilson_interval(captured, possible)
+            lines.append(f"capture probability of the {possible} physically possible runs {captured / possible:.3f} "
+                         f"(95 % CI {low:.3f} - {high:.3f})")
+        if "controller" in self.cases[0]:
+            replanned = sum(c["controller"] == "mpc" for c in self.cases)
+            tvlqr = sum(c["tvlqr_captured"] for c in self.cases)
+            lines.append(f"closed loop: TVLQR alone captured {tvlqr}/{n}; {replanned} runs strayed from the plan "
+                         f"and were flown by MPC re-planning")
         clear = np.array([c.get("clearance", math.nan) for c in self.cases], float)
         plan_clear = np.array([c.get("plan_clearance", math.nan) for c in self.cases], float)
         if np.any(np.isfinite(clear)):
             through = int(np.sum(clear < 0))
-            lines.insert(2, f"hull clearance to the funnel wall: plans min {np.nanmin(plan_clear) * 100:+.1f} cm "
-                            f"({int(np.sum(plan_clear < 0))} through the wall), flown min "
-                            f"{np.nanmin(clear) * 100:+.1f} cm ({through} through the wall"
-                            f"{', counted as not captured' if through else ''})")
-        impossible = [c for c in self.cases if c.get("verdict") == "impossible"]
-        if impossible:
-            lines.insert(1, f"{len(impossible)} runs impossible before solving (physical check), e.g. run "
-                            f"{impossible[0]['index']}: {impossible[0]['reason']}")
-        if "controller" in self.cases[0]:
-            replanned = sum(c["controller"] == "mpc" for c in self.cases)
-            tvlqr = sum(c["tvlqr_captured"] for c in self.cases)
-            lines.insert(2, f"closed loop: TVLQR alone captured {tvlqr}/{n}; {replanned} runs strayed from the plan "
-                            f"and were flown by MPC re-planning")
+            lines.append(f"hull clearance to the funnel wall: plans min {np.nanmin(plan_clear) * 100:+.1f} cm "
+                         f"({int(np.sum(plan_clear < 0))} through the wall), flown min "
+                         f"{np.nanmin(clear) * 100:+.1f} cm ({through} through the wall"
+                         f"{', counted as not captured' if through else ''})")
+        times = np.array([c["solve_time"] for c in self.cases])
+        lines.append(f"solve time median {np.median(times):.3f} s, 95th percentile {np.percentile(times, 95):.3f} s")
         factors = self.miss_factors()
         if factors:
             lines.append("misses vs captures (standardised mean difference): "

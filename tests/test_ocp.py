@@ -218,6 +218,16 @@ def test_mpc_replans_for_an_unplanned_current_it_estimates(solutions):
     assert np.all(np.abs(estimates[:, 0] - 0.1) < 0.02) and np.all(estimates[:, 1] == 0.0)
 
 
+def test_mpc_re_solves_within_their_iteration_budget(solutions):
+    problem, sol = solutions["shooting", "ipopt"]
+    plant = verify.make_truth(problem, current=[0.1, 0.0])
+    free = mpc.run_mpc(problem, sol, plant, period=2.0)[2]
+    outcome, _, spent, _ = mpc.run_mpc(problem, sol, plant, period=2.0, max_iter=2)
+    # without a budget some re-solve needs more than 2 iterations; with it none spends more, and a re-plan
+    # cut short keeps flying the previous plan's tail to the dock plane
+    assert max(free) > 2 and spent and max(spent) <= 2 and outcome.reached
+
+
 def test_cli_dock_study_writes_results(tmp_path, capsys):
     out = tmp_path / "study.csv"
     code = auvsym.cli.main(["dock-study", "vertical_plane", "--runs", "1", "--seed", "1", "--out", str(out)])
