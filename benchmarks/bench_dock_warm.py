@@ -2,7 +2,9 @@
 
 Every run is a fresh process, as a user's second run is: the compiled stage derivatives and loops are
 in the cache (a first run with ``--wait-for-build`` puts them there, untimed), nothing else carries
-over. Each configuration runs ``RUNS`` times (default 3); printed are the median wall time of the
+over but the plan that first run remembered (``ocp.recall``), which the two default configurations
+start from; the third solves from the autopilot guess (``--cold``), as for a request never planned
+before. Each configuration runs ``RUNS`` times (default 3); printed are the median wall time of the
 process, measured from outside, and the median of each phase that ``auvsym dock --timings`` reports.
 The baseline, measured in the same run, is ``python -c "import numpy"``: on a shared machine the ratio
 says more than the seconds. Run: ``PYTHONPATH=. python benchmarks/bench_dock_warm.py [RUNS]``.
@@ -43,7 +45,8 @@ def main(runs: int) -> None:
         print(f"warm auvsym dock, default scenario, median of {runs} runs (2 shared cores; load average "
               f"{os.getloadavg()[0]:.1f} at the start)")
         print(f"baseline python -c 'import numpy': {baseline:.2f} s")
-        for label, extra in (("no plots (--no-plot)", ["--no-plot"]), ("with plots", [])):
+        for label, extra in (("no plots (--no-plot)", ["--no-plot"]), ("with plots", []),
+                             ("cold, no plots", ["--cold", "--no-plot"])):
             walls, splits = [], []
             for _ in range(runs):
                 elapsed, output = wall([*dock, *extra, "--plot", plots])

@@ -1,3 +1,5 @@
+import hashlib
+
 import pytest
 from hypothesis import settings
 
@@ -21,6 +23,14 @@ def pytest_configure(config):
 def fuzz_examples(count: int) -> int:
     """How many examples a fuzz test draws: ``count``, or an eighth of it (at least 10) in the fast lane."""
     return max(10, count // 8) if FAST_LANE else count
+
+
+@pytest.fixture(autouse=True)
+def _no_remembered_plans(request, tmp_path_factory, monkeypatch):
+    """Every test starts without the plans earlier runs of `auvsym dock` remembered (ocp.recall), in a folder
+    of its own: a test of the cold path must not pass or fail by what ran before it."""
+    folder = tmp_path_factory.getbasetemp() / "records" / hashlib.sha256(request.node.nodeid.encode()).hexdigest()
+    monkeypatch.setattr("auvsym.ocp.recall.records_dir", lambda: folder)
 
 
 @pytest.fixture(scope="session")

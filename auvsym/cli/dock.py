@@ -28,6 +28,10 @@ def register(sub) -> None:
                            "scenario's start warm-started from its nearest stored plan")
     dock.add_argument("--library-plans", metavar="COUNT", type=int, default=40,
                       help="starts planned by --library build (default 40)")
+    dock.add_argument("--cold", action="store_true",
+                      help="solve from the autopilot guess even when a plan of this very request is remembered "
+                           "(by an earlier run, or shipped with a bundled scenario); by default the solver starts "
+                           "from that plan, which reaches the same optimum in a few iterations")
     dock.add_argument("--no-plot", action="store_true",
                       help="write the trajectory only, no figures (the figures take about as long as the solve)")
     dock.add_argument("--timings", action="store_true",
@@ -101,7 +105,15 @@ def _dock_phases(args, phase) -> int:
 
             result = use_command(scenario)
         else:
-            result = plan(scenario, solver=args.solver, guard=args.guard)
+            result = None
+            if not args.cold and args.solver == "ipopt":  # the warm start is IPOPT's
+                from auvsym.ocp.recall import recall
+
+                result, note = recall(scenario, args.guard)
+                if note:
+                    print(note)
+            if result is None:
+                result = plan(scenario, solver=args.solver, guard=args.guard)
     if result.verdict == "impossible":
         raise AuvsymError(result.message())
     for attempt in result.attempts:
@@ -122,6 +134,10 @@ def _dock_phases(args, phase) -> int:
         print(f"auvsym dock: scenario {scenario.name}: the plan's hull crosses the funnel wall by "
               f"{-planned.clearance * 100:.1f} cm; not written", file=sys.stderr)
         return 1
+    if args.library is None:
+        from auvsym.ocp.recall import remember
+
+        remember(scenario, result)  # the next run of this request starts from this plan
     with phase("verify"):
         t, X = plan_path(problem, solution)
         fraction = scenario.limits["plan_fraction"]

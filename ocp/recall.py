@@ -1,0 +1,244 @@
+"""Remembered plans: the solved plan of a request, kept to warm-start the same request the next time.
+
+``auvsym dock`` remembers the plan it solved (its decision vector and multipliers, on the horizon and
+funnel form the robust path of :mod:`auvsym.ocp.plan` chose) under a key of the request: the
+:func:`auvsym.ocp.library.library_key` of the scenario's problem (the vehicle's parameter values, the
+model's options, every scenario section but the start and the current), the start state and the
+current, bit for bit. The next run of the same request re-solves the same NLP from there with IPOPT's
+warm start: the same optimum in a few iterations instead of the cold path's hundred and more, and so
+also fast on CasADi's virtual machine while the compiled derivatives are still being built. A bundled
+scenario may ship its own plan (``scenarios/<name>.plan.npz`` beside its TOML, written by
+``python -m auvsym.ocp.recall NAME``), so that the first run on a fresh machine starts there too.
+
+A remembered plan never changes the problem, only where the solver starts: a record whose problem key
+differs from the problem rebuilt today (another vehicle table, model option or scenario section) is
+ignored, and a re-solve that does not converge falls back to the cold path. Records are compressed
+``.npz`` files (NumPy only, no pickles) under :func:`auvsym.codegen.cache.cache_dir` ``/plans/requests/``,
+written atomically.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from auvsym.codegen.cache import cache_dir
+from auvsym.io import atomic_write_bytes
+
+from .library import _solution, _warm_solver, library_key
+from .plan import Attempt, Plan, _problem, _refined
+from .problem import DockingProblem
+from .scenario import Scenario
+
+__all__ = ["Record", "request_key", "recall", "remember", "bundled_path", "write_bundled"]
+
+_FORMAT = 1  # of the record files (part of the request key)
+_SCENARIOS = Path(__file__).parent / "scenarios"
+
+
+@dataclass(frozen=True)
+class Record:
+    """One remembered plan.
+
+    Attributes
+    ----------
+    request : str
+        The request key (:func:`request_key`).
+    problem_key : str
+        :func:`auvsym.ocp.library.library_key` of the problem the plan was solved on.
+    intervals : int
+        Its ``N``.
+    funnel : str
+        Its funnel form (``"keep-out"`` or ``"wall"``).
+    w, lam_g, lam_x : numpy.ndarray
+        Decision vector and multipliers of the optimum.
+    """
+
+    request: str
+    problem_key: str
+    intervals: int
+    funnel: str
+    w: np.ndarray
+    lam_g: np.ndarray
+    lam_x: np.ndarray
+
+    def to_bytes(self) -> bytes:
+        buffer = io.BytesIO()
+        np.savez_compressed(buffer, request=self.request, problem_key=self.problem_key, intervals=self.intervals,
+                            funnel=self.funnel, w=self.w, lam_g=self.lam_g, lam_x=self.lam_x)
+        return buffer.getvalue()
+
+    @classmethod
+    def read(cls, path: Path) -> Record | None:
+        """The record in ``path``; None when it is missing or unreadable (a damaged file is only a lost
+        warm start: the cold path runs)."""
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                return cls(request=str(data["request"]), problem_key=str(data["problem_key"]),
+                           intervals=int(data["intervals"]), funnel=str(data["funnel"]), w=data["w"],
+                           lam_g=data["lam_g"], lam_x=data["lam_x"])
+        except (OSError, ValueError, KeyError):
+            return None
+
+
+def request_key(problem: DockingProblem, x0: np.ndarray, current: np.ndarray) -> str:
+    """SHA-256 of a request: the scenario's problem (:func:`~auvsym.ocp.library.library_key`), the start
+    state and the current (bit for bit).
+
+    Parameters
+    ----------
+    problem : DockingProblem
+        The scenario's problem on its own intervals (:func:`auvsym.ocp.plan._problem`).
+    x0 : numpy.ndarray, shape (nx,)
+        Reduced start state [m/s, rad/s, m, rad].
+    current : numpy.ndarray, shape (nc,)
+        NED current [m/s].
+
+    Returns
+    -------
+    str
+        64 hexadecimal digits.
+    """
+    text = "|".join([str(_FORMAT), library_key(problem)] + [float(v).hex() for v in np.ravel(x0)]
+                    + [float(v).hex() for v in np.ravel(current)])
+    return hashlib.sha256(text.encode("ascii")).hexdigest()
+
+
+def records_dir() -> Path:
+    """The folder of the remembered plans: ``cache_dir() / "plans" / "requests"``."""
+    return cache_dir() / "plans" / "requests"
+
+
+def _cache_path(key: str) -> Path:
+    return records_dir() / f"{key}.npz"
+
+
+def bundled_path(scenario: Scenario) -> Path:
+    """Where a bundled scenario's own plan is shipped: ``scenarios/<name>.plan.npz`` in the package."""
+    return _SCENARIOS / f"{scenario.name}.plan.npz"
+
+
+def _request(scenario: Scenario) -> tuple[DockingProblem, np.ndarray, np.ndarray, str]:
+    base = _problem(scenario)
+    x0, current = base.initial_state(), base.current()
+    return base, x0, current, request_key(base, x0, current)
+
+
+def recall(scenario: Scenario, guard: float | None = None) -> tuple[Plan | None, str]:
+    """Re-solve the scenario's own request from its remembered plan (the cache's, else the bundled one).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The request: the scenario's start and current.
+    guard : float, optional
+        Wall-clock limit [s] of the re-solve (IPOPT's ``max_wall_time``) and of a refinement.
+
+    Returns
+    -------
+    plan : Plan or None
+        The solved plan (its one attempt labelled as this warm start); None when no record of this request
+        matches today's problem, or its re-solve did not converge.
+    note : str
+        One line for the user: where the plan came from, or why it was not used ("" when there was none).
+    """
+    _, x0, current, key = _request(scenario)
+    record, source = Record.read(_cache_path(key)), "remembered"
+    if record is None or record.request != key:
+        record, source = Record.read(bundled_path(scenario)), "bundled"
+    if record is None or record.request != key:
+        return None, ""
+    problem = _problem(scenario, record.intervals, record.funnel)
+    if library_key(problem) != record.problem_key:
+        return None, f"the {source} plan of this request was solved on another problem; solving afresh"
+    solver = _warm_solver(problem) if guard is None else _guarded(problem, guard)
+    start = time.perf_counter()
+    solution = solver.solve(_solution(problem, record.w, record.lam_g, record.lam_x, current), x0=x0,
+                            current=current, check=False)
+    label = f"warm start from the {source} plan of this request, N = {problem.N}"
+    attempts = [Attempt(label, "ipopt", solution.status, solution.iterations, time.perf_counter() - start,
+                        solution.success)]
+    if not solution.success:
+        return None, f"the {source} plan of this request did not re-solve ({solution.status}); solving afresh"
+    problem, solution = _refined(scenario, problem, solution, "ipopt", guard, x0, current, attempts)
+    return Plan(problem, solution, "solved", [], attempts), f"warm-started from the {source} plan of this request"
+
+
+_GUARDED: dict = {}
+
+
+def _guarded(problem: DockingProblem, guard: float):
+    """The warm solver of :mod:`auvsym.ocp.library` with IPOPT's wall-clock guard, built once per problem."""
+    from .library import WARM_MAX_ITER
+    from .solve import Solver
+
+    key = (id(problem), guard)
+    if key not in _GUARDED or _GUARDED[key].problem is not problem:
+        _GUARDED[key] = Solver(problem, "ipopt", warm=True,
+                               options={"ipopt.max_iter": WARM_MAX_ITER, "ipopt.max_wall_time": float(guard)})
+    return _GUARDED[key]
+
+
+def remember(scenario: Scenario, result: Plan, path: Path | None = None) -> Path | None:
+    """Keep the solved plan of the scenario's own request for the next run.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The request (its start and current).
+    result : Plan
+        A solved plan of that request (anything else is not kept).
+    path : Path, optional
+        Where to write it (default: the cache's record of the request).
+
+    Returns
+    -------
+    Path or None
+        The file written, or None when there was nothing to keep.
+    """
+    if result.verdict != "solved" or result.solution is None:
+        return None
+    _, _, _, key = _request(scenario)
+    solution = result.solution
+    record = Record(request=key, problem_key=library_key(result.problem), intervals=result.problem.N,
+                    funnel=result.problem.funnel, w=solution.w, lam_g=solution.lam_g, lam_x=solution.lam_x)
+    return atomic_write_bytes(_cache_path(key) if path is None else path, record.to_bytes())
+
+
+def write_bundled(name: str) -> Path:
+    """Solve a bundled scenario's own request by the cold robust path and write its shipped plan.
+
+    Parameters
+    ----------
+    name : str
+        A bundled scenario (:func:`auvsym.ocp.load_scenario`).
+
+    Returns
+    -------
+    Path
+        :func:`bundled_path` of the scenario.
+
+    Raises
+    ------
+    RuntimeError
+        The scenario's request did not solve.
+    """
+    from .plan import plan
+    from .scenario import load_scenario
+
+    scenario = load_scenario(name)
+    result = plan(scenario)
+    if result.verdict != "solved":
+        raise RuntimeError(f"scenario {name}: {result.message()}")
+    return remember(scenario, result, bundled_path(scenario))
+
+
+if __name__ == "__main__":  # python -m auvsym.ocp.recall NAME ...: regenerate the shipped plans
+    for argument in sys.argv[1:] or ["default"]:
+        print(f"wrote {write_bundled(argument)}")
