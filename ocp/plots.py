@@ -97,6 +97,14 @@ def write_trajectory(path: str | Path, problem: DockingProblem, solution: Soluti
     return atomic_write_text(path, buffer.getvalue())
 
 
+def _figure(figsize: tuple[float, float]) -> Figure:
+    """A figure of its own, outside pyplot's state: no figure manager to close, and pyplot (with its backend
+    machinery, 0.4-0.8 s to import here) is never loaded."""
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=figsize)
+
+
 def _save(fig, path):
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=110, bbox_inches="tight")
@@ -169,14 +177,13 @@ def funnel_figure(problem: DockingProblem, paths: list, instants: np.ndarray | N
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib.pyplot as plt
-
     sc = problem.scenario
     if instants is None:
         t, X = paths[0][0], paths[0][1]
         near = np.nonzero(-problem.dock_frame(X)[0] <= 1.2 * sc.funnel["length"])[0]
         instants = np.linspace(t[near[0]] if near.size else t[0], t[-1], 6)
-    fig, axes = plt.subplots(2, 1, figsize=(10, 8), sharex=True)
+    fig = _figure((10, 8))
+    axes = fig.subplots(2, 1, sharex=True)
     for ax, view in zip(axes, ("top", "side"), strict=True):
         _funnel_section(problem, ax, view, paths, instants)
     axes[0].set_title(f"{sc.name}: the hull at {len(instants)} instants in the funnel (top and side views)")
@@ -199,11 +206,10 @@ def alignment_figure(problem: DockingProblem, paths: list) -> Figure:
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib.pyplot as plt
-
     sc, geometry = problem.scenario, problem.geometry
     fun = sc.funnel
-    fig, axes = plt.subplots(5 if sc.dof == 6 else 2, 1, figsize=(8, 11 if sc.dof == 6 else 5), sharex=True)
+    fig = _figure((8, 11 if sc.dof == 6 else 5))
+    axes = fig.subplots(5 if sc.dof == 6 else 2, 1, sharex=True)
 
     dist = np.linspace(0, 1.3 * fun["length"], 200)
     inner = geometry.inner_radius(dist, geometry.radius)
@@ -260,11 +266,6 @@ def write_plots(folder: str | Path, problem: DockingProblem, solution: Solution,
     list of Path
         The six PNG files written.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     from .verify import plan_path
 
     folder = Path(folder)
@@ -277,7 +278,7 @@ def write_plots(folder: str | Path, problem: DockingProblem, solution: Solution,
     written = []
 
     # 3D path in the dock frame with the funnel cone
-    fig = plt.figure(figsize=(8, 6))
+    fig = _figure((8, 6))
     ax = fig.add_subplot(projection="3d")
     for _t, X, style, label in paths:
         frame = problem.dock_frame(X)
@@ -296,18 +297,16 @@ def write_plots(folder: str | Path, problem: DockingProblem, solution: Solution,
     ax.set_title(f"{sc.name}: approach path and funnel")
     written.append(folder / "path3d.png")
     _save(fig, written[-1])
-    plt.close(fig)
 
     fig = funnel_figure(problem, paths)
     written.append(folder / "funnel.png")
     _save(fig, written[-1])
-    plt.close(fig)
     fig = alignment_figure(problem, paths)
     written.append(folder / "alignment.png")
     _save(fig, written[-1])
-    plt.close(fig)
     # speed
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig = _figure((8, 4))
+    ax = fig.subplots()
     for name in ("u", "v", "w"):
         if name in dyn.state_names:
             ax.plot(t_plan, X_plan[:, problem.index(name)], label=f"{name} [m/s]")
@@ -318,10 +317,10 @@ def write_plots(folder: str | Path, problem: DockingProblem, solution: Solution,
     ax.legend()
     written.append(folder / "speed.png")
     _save(fig, written[-1])
-    plt.close(fig)
 
     # actuators, with the vehicle's limits and the plan's share of them
-    fig, axes = plt.subplots(dyn.na, 1, figsize=(8, 1.8 * dyn.na), sharex=True)
+    fig = _figure((8, 1.8 * dyn.na))
+    axes = fig.subplots(dyn.na, 1, sharex=True)
     for j, name in enumerate(dyn.actuator_names):
         fin = name.startswith("delta")
         unit = (lambda v: np.degrees(v)) if fin else (lambda v: v)  # noqa: E731
@@ -339,10 +338,10 @@ def write_plots(folder: str | Path, problem: DockingProblem, solution: Solution,
     axes[-1].set_xlabel("t [s]")
     written.append(folder / "actuators.png")
     _save(fig, written[-1])
-    plt.close(fig)
 
     # CTT vs fin usage over speed (share of each actuator's limit)
-    fig, ax = plt.subplots(figsize=(8, 4))
+    fig = _figure((8, 4))
+    ax = fig.subplots()
     u = solution.X[:, problem.index("u")]
     for j, name in enumerate(dyn.actuator_names):
         if name != "n_prop":
@@ -356,7 +355,6 @@ def write_plots(folder: str | Path, problem: DockingProblem, solution: Solution,
     ax.legend(fontsize=8)
     written.append(folder / "ctt_vs_fins.png")
     _save(fig, written[-1])
-    plt.close(fig)
     return written
 
 
@@ -384,11 +382,6 @@ def write_capture_map(path: str | Path, result: StudyResult, bins: tuple[int, in
     Path
         The file written.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     cases = result.cases
     bearing = np.degrees([c["bearing"] for c in cases])
     ranges = np.array([c["range"] for c in cases])
@@ -402,7 +395,8 @@ def write_capture_map(path: str | Path, result: StudyResult, bins: tuple[int, in
     runs, _, _ = np.histogram2d(bearing, ranges, [b_edges, r_edges])
     hits, _, _ = np.histogram2d(bearing[captured], ranges[captured], [b_edges, r_edges])
     fraction = np.where(runs > 0, hits / np.maximum(runs, 1), np.nan)
-    fig, ax = plt.subplots(figsize=(8, 5))
+    fig = _figure((8, 5))
+    ax = fig.subplots()
     mesh = ax.pcolormesh(b_edges, r_edges, fraction.T, cmap="RdYlGn", vmin=0.0, vmax=1.0, shading="flat")
     fig.colorbar(mesh, ax=ax, label="capture probability")
     for i in range(bins[0]):
@@ -424,5 +418,4 @@ def write_capture_map(path: str | Path, result: StudyResult, bins: tuple[int, in
     ax.legend(fontsize=8, loc="upper right")
     path = Path(path)
     _save(fig, path)
-    plt.close(fig)
     return path
