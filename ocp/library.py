@@ -284,10 +284,13 @@ def _spans(problem: DockingProblem, options: StudyOptions) -> np.ndarray:
     return np.maximum(spans, _MIN_SPAN)
 
 
-def _warm_solver(problem: DockingProblem, warm: bool = True) -> Solver:
-    key = (id(problem), warm)
+def _warm_solver(problem: DockingProblem, warm: bool = True, guard: float | None = None) -> Solver:
+    """IPOPT for re-solves from a stored plan (:data:`WARM_MAX_ITER` iterations, ``guard`` s of wall time at
+    most), built once per problem."""
+    key = (id(problem), warm, guard)
     if key not in _SOLVERS or _SOLVERS[key].problem is not problem:
-        _SOLVERS[key] = Solver(problem, "ipopt", warm=warm, options={"ipopt.max_iter": WARM_MAX_ITER})
+        options = {"ipopt.max_iter": WARM_MAX_ITER, **({} if guard is None else {"ipopt.max_wall_time": float(guard)})}
+        _SOLVERS[key] = Solver(problem, "ipopt", warm=warm, options=options)
     return _SOLVERS[key]
 
 

@@ -157,7 +157,7 @@ def recall(scenario: Scenario, guard: float | None = None) -> tuple[Plan | None,
     problem = _problem(scenario, record.intervals, record.funnel)
     if library_key(problem) != record.problem_key:
         return None, f"the {source} plan of this request was solved on another problem; solving afresh"
-    solver = _warm_solver(problem) if guard is None else _guarded(problem, guard)
+    solver = _warm_solver(problem, guard=guard)
     start = time.perf_counter()
     solution = solver.solve(_solution(problem, record.w, record.lam_g, record.lam_x, current), x0=x0,
                             current=current, check=False)
@@ -168,21 +168,6 @@ def recall(scenario: Scenario, guard: float | None = None) -> tuple[Plan | None,
         return None, f"the {source} plan of this request did not re-solve ({solution.status}); solving afresh"
     problem, solution = _refined(scenario, problem, solution, "ipopt", guard, x0, current, attempts)
     return Plan(problem, solution, "solved", [], attempts), f"warm-started from the {source} plan of this request"
-
-
-_GUARDED: dict = {}
-
-
-def _guarded(problem: DockingProblem, guard: float):
-    """The warm solver of :mod:`auvsym.ocp.library` with IPOPT's wall-clock guard, built once per problem."""
-    from .library import WARM_MAX_ITER
-    from .solve import Solver
-
-    key = (id(problem), guard)
-    if key not in _GUARDED or _GUARDED[key].problem is not problem:
-        _GUARDED[key] = Solver(problem, "ipopt", warm=True,
-                               options={"ipopt.max_iter": WARM_MAX_ITER, "ipopt.max_wall_time": float(guard)})
-    return _GUARDED[key]
 
 
 def remember(scenario: Scenario, result: Plan, path: Path | None = None) -> Path | None:
