@@ -141,7 +141,9 @@ def test_cli_dock_writes_netcdf_with_the_same_numbers_as_csv(tmp_path, capsys):
 
     csv, nc = tmp_path / "plan.csv", tmp_path / "plan.nc"
     for out in (csv, nc):
-        assert auvsym.cli.main(["dock", "vertical_plane", "--plot", str(tmp_path / "plots"), "--out", str(out)]) == 0
+        # --cold: the second run must not start from the plan the first one remembered (the same numbers)
+        assert auvsym.cli.main(["dock", "vertical_plane", "--cold", "--plot", str(tmp_path / "plots"),
+                                "--out", str(out)]) == 0
     header = csv.read_text().splitlines()[0].split(",")
     table = np.loadtxt(csv, delimiter=",", skiprows=1)
     with netcdf_file(nc, "r", mmap=False) as data:
