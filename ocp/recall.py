@@ -77,7 +77,7 @@ class Record:
     @classmethod
     def read(cls, path: Path) -> Record | None:
         """The record in ``path``; None when it is missing or unreadable (a damaged file is only a lost
-        warm start: the cold path runs)."""
+        warm start: the cold path runs, and :func:`recall` says so)."""
         try:
             with np.load(path, allow_pickle=False) as data:
                 return cls(request=str(data["request"]), problem_key=str(data["problem_key"]),
@@ -149,11 +149,16 @@ def recall(scenario: Scenario, guard: float | None = None) -> tuple[Plan | None,
         One line for the user: where the plan came from, or why it was not used ("" when there was none).
     """
     _, x0, current, key = _request(scenario)
-    record, source = Record.read(_cache_path(key)), "remembered"
-    if record is None or record.request != key:
-        record, source = Record.read(bundled_path(scenario)), "bundled"
-    if record is None or record.request != key:
-        return None, ""
+    record, source, damaged = None, "", []
+    for path, where in ((_cache_path(key), "remembered"), (bundled_path(scenario), "bundled")):
+        found = Record.read(path) if path.exists() else None
+        if path.exists() and found is None:
+            damaged.append(str(path))
+        if found is not None and found.request == key:
+            record, source = found, where
+            break
+    if record is None:
+        return None, (f"the plan file {damaged[0]} is unreadable (no warm start); solving afresh" if damaged else "")
     problem = _problem(scenario, record.intervals, record.funnel)
     if library_key(problem) != record.problem_key:
         return None, f"the {source} plan of this request was solved on another problem; solving afresh"

@@ -50,7 +50,8 @@ def test_a_plan_of_another_problem_or_a_damaged_file_falls_back_to_the_cold_path
     result, note = recall.recall(small)
     assert result is None and "solved on another problem" in note
     path.write_bytes(b"not a plan")
-    assert recall.recall(small) == (None, "")
+    result, note = recall.recall(small)
+    assert result is None and note == f"the plan file {path} is unreadable (no warm start); solving afresh"
 
 
 def test_the_bundled_default_plan_belongs_to_todays_default_problem():
