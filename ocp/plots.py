@@ -365,7 +365,8 @@ def write_capture_map(path: str | Path, result: StudyResult, bins: tuple[int, in
     Each cell of a ``bins = (bearing bins, range bins)`` grid is coloured by its captured fraction and
     labelled ``captured/runs``; the runs are drawn on top (dots captured, crosses missed, red crosses
     where the hull went through the funnel wall, open squares where the solver did not converge, open
-    triangles where the physical checks refused the case). Captured is the hull rule of
+    triangles where the physical checks refused the case). Below, the outcomes stacked over the share of
+    the current across the dock axis (what decides most of them: the tunnel thrusters' authority). Captured is the hull rule of
     :class:`auvsym.ocp.verify.DockingOutcome`.
 
     Parameters
@@ -373,7 +374,8 @@ def write_capture_map(path: str | Path, result: StudyResult, bins: tuple[int, in
     path : str or Path
         PNG file to write (atomically).
     result : ocp.study.StudyResult
-        The study; each case gives ``bearing`` [rad], ``range`` [m], ``captured``, ``converged``, and
+        The study; each case gives ``bearing`` [rad], ``range`` [m], ``current_direction`` [rad],
+        ``captured``, ``converged``, and
         (optional) ``verdict`` and ``clearance`` [m].
     bins : tuple of int
         Number of (bearing, range) cells; bearing spans +-max |bearing| [deg], range its min to max [m].
@@ -396,8 +398,8 @@ def write_capture_map(path: str | Path, result: StudyResult, bins: tuple[int, in
     runs, _, _ = np.histogram2d(bearing, ranges, [b_edges, r_edges])
     hits, _, _ = np.histogram2d(bearing[captured], ranges[captured], [b_edges, r_edges])
     fraction = np.where(runs > 0, hits / np.maximum(runs, 1), np.nan)
-    fig = _figure((8, 5))
-    ax = fig.subplots()
+    fig = _figure((8, 8.5))
+    ax, by_current = fig.subplots(2, 1, height_ratios=(5, 2.5))
     mesh = ax.pcolormesh(b_edges, r_edges, fraction.T, cmap="RdYlGn", vmin=0.0, vmax=1.0, shading="flat")
     fig.colorbar(mesh, ax=ax, label="capture probability")
     for i in range(bins[0]):
@@ -416,7 +418,27 @@ def write_capture_map(path: str | Path, result: StudyResult, bins: tuple[int, in
     ax.set_xlabel("initial bearing from the dock axis [deg]")
     ax.set_ylabel("initial range [m]")
     ax.set_title(f"{result.scenario}: captured {int(captured.sum())}/{len(cases)} runs")
-    ax.legend(fontsize=8, loc="upper right")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.25, 1.0))
+    _outcomes_by_current(by_current, cases, captured, converged, impossible, through)
     path = Path(path)
     _save(fig, path)
     return path
+
+
+def _outcomes_by_current(ax, cases: list, captured, converged, impossible, through, bins: int = 10) -> None:
+    """Stacked counts of the outcomes over the share of the current's speed across the dock axis."""
+    across = np.abs(np.sin([c["current_direction"] for c in cases]))
+    edges = np.linspace(0.0, 1.0, bins + 1)
+    groups = (("captured", captured, "tab:green"), ("hull through the wall", through & ~captured, "tab:red"),
+              ("missed", converged & ~captured & ~through, "0.4"), ("solver failed", ~converged & ~impossible, "0.75"),
+              ("impossible (physical check)", impossible, "white"))
+    bottom = np.zeros(bins)
+    for label, mask, colour in groups:
+        counts, _ = np.histogram(across[mask], edges)
+        ax.bar(edges[:-1], counts, width=np.diff(edges), bottom=bottom, align="edge", color=colour,
+               edgecolor="k", linewidth=0.5, label=label)
+        bottom += counts
+    ax.set_xlabel("share of the current's speed across the dock axis, |sin(direction)|")
+    ax.set_ylabel("runs")
+    ax.set_xlim(0.0, 1.0)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))

@@ -45,7 +45,18 @@ __all__ = ["StudyOptions", "StudyResult", "sample_cases", "case_conditions", "pl
            "run_case", "run_study", "wilson_interval", "solve_by_current_continuation", "CONTINUATION", "INTERVAL",
            "perturbed_params"]
 
-FACTORS = ("range", "bearing", "heading", "depth_offset", "speed", "current_direction")
+#: The factors :meth:`StudyResult.miss_factors` ranks: the sampled ones, with the current's direction as the
+#: shares of its speed across the dock axis (``|sin|``) and along it (``cos``, positive into the dock)
+FACTORS = ("range", "bearing", "heading", "depth_offset", "speed", "current_across", "current_along")
+
+
+def factor(case: dict, name: str) -> float:
+    """The value of one of :data:`FACTORS` in a case (``bearing`` and ``heading`` by magnitude [rad])."""
+    if name == "current_across":
+        return abs(math.sin(case["current_direction"]))
+    if name == "current_along":
+        return math.cos(case["current_direction"])
+    return abs(case[name]) if name in ("bearing", "heading") else case[name]
 
 
 @dataclass(frozen=True)
@@ -76,11 +87,12 @@ class StudyOptions:
         Largest distance [m] of the TVLQR run from the plan before the case is flown by the MPC instead.
     mpc_period : float
         Re-planning period [s] of that MPC.
-    mpc_max_iter : int
+    mpc_max_iter : int, optional
         Iteration budget of each of its re-solves (a re-plan not converged within it keeps the previous
-        plan's tail). Measured on D5 seed 0, case 0 (N = 125): with 500 iterations the re-solves took
-        15-28 s each, 530 s in all, and the run went through the wall; with 40, 0.7 s on average, 85 s,
-        captured.
+        plan's tail); None: the solver's own limit (500). A budget makes a study cheaper but the MPC
+        weaker: on vertical_plane seed 3 only the full re-solves dock (30, 60 and 100 iterations: through
+        the wall), and so on D3 at 0.2 m/s, 45 deg (30: through the wall); on D5 seed 0, case 0, the
+        other way round (500: 530 s and through the wall; 40: 85 s, captured).
     """
 
     range: tuple[float, float] = (20.0, 60.0)
@@ -95,7 +107,7 @@ class StudyOptions:
     #: by the receding-horizon MPC (re-planning every ``mpc_period`` s) and that outcome counts
     replan_deviation: float = 1.0
     mpc_period: float = 2.0
-    mpc_max_iter: int = 30
+    mpc_max_iter: int | None = None
 
 
 def sample_cases(scenario: Scenario, runs: int, seed: int = 0,
@@ -346,7 +358,7 @@ class StudyResult:
         list of (str, float)
             ``(factor, d)`` for each of :data:`FACTORS`, largest ``|d|`` first: the mean of the missed
             cases minus that of the captured ones over the pooled standard deviation (dimensionless;
-            ``bearing`` and ``heading`` by magnitude). Empty if every run was captured or none was.
+            each factor's value by :func:`factor`). Empty if every run was captured or none was.
         """
         missed = [c for c in self.cases if not c["captured"]]
         hit = [c for c in self.cases if c["captured"]]
@@ -354,8 +366,7 @@ class StudyResult:
             return []
         ranking = []
         for name in FACTORS:
-            magnitude = name in ("bearing", "heading")
-            a, b = (np.array([abs(c[name]) if magnitude else c[name] for c in group]) for group in (missed, hit))
+            a, b = (np.array([factor(c, name) for c in group]) for group in (missed, hit))
             spread = np.std(np.r_[a, b]) or 1.0
             ranking.append((name, float((a.mean() - b.mean()) / spread)))
         return sorted(ranking, key=lambda item: -abs(item[1]))
