@@ -11,7 +11,8 @@ only, a receding-horizon MPC that re-solves with IPOPT, and the real-time iterat
 QP per sample, a soft-constrained IPOPT re-solve when it fails), both re-planning in the current they estimate
 from the measured motion (ocp.estimation), with the hull rule for capture. "H" compares IPOPT's exact Hessian
 with its limited-memory (L-BFGS) approximation on D2 in the same run. "D5" runs the seeded study (``D5_RUNS``
-runs, default 40, on ``D5_WORKERS`` processes, default 2) and writes ``dock_study_bench.csv`` and its capture
+runs, default 40, on ``D5_WORKERS`` processes, default 2, each MPC re-solve within ``D5_MPC_BUDGET``
+iterations, default none) and writes ``dock_study_bench.csv`` and its capture
 map. "S10" runs the ten perturbed scenarios of ``benchmarks/dock_scenarios`` (issue 20) through ``auvsym
 dock`` and prints each one's verdict, clearance and wall time against its solver guard. "I19" prints issue 19's
 figures in one run: D1/D2 at N = 100 cold (IPOPT, FATROP), warm, from a plan library (ocp.library; two new
@@ -115,12 +116,15 @@ def hessian_comparison():
 def capture_study():
     """D5: the seeded Monte-Carlo study on the bundled default scenario."""
     from auvsym.ocp.plots import write_capture_map
-    from auvsym.ocp.study import run_study
+    from auvsym.ocp.study import StudyOptions, run_study
 
     runs, workers = int(os.environ.get("D5_RUNS", 40)), int(os.environ.get("D5_WORKERS", 2))
+    budget = int(os.environ["D5_MPC_BUDGET"]) if os.environ.get("D5_MPC_BUDGET") else None
     start = time.perf_counter()
-    result = run_study(ocp.load_scenario("default"), runs=runs, seed=0, workers=workers)
-    print(f"D5 Monte-Carlo, seed 0, {workers} workers, wall {time.perf_counter() - start:.0f} s")
+    result = run_study(ocp.load_scenario("default"), runs=runs, seed=0, workers=workers,
+                       options=StudyOptions(mpc_max_iter=budget), progress=True)
+    print(f"D5 Monte-Carlo, seed 0, {workers} workers, MPC re-solve budget {budget or 'none (500)'}, "
+          f"wall {time.perf_counter() - start:.0f} s")
     print(result.summary())
     result.write_csv("dock_study_bench.csv")
     print(f"wrote dock_study_bench.csv and {write_capture_map('dock_study_bench_map.png', result)}")

@@ -366,8 +366,8 @@ def write_capture_map(path: str | Path, result: StudyResult, bins: tuple[int, in
     labelled ``captured/runs``; the runs are drawn on top (dots captured, crosses missed, red crosses
     where the hull went through the funnel wall, open squares where the solver did not converge, open
     triangles where the physical checks refused the case). Below, the outcomes stacked over the share of
-    the current across the dock axis (what decides most of them: the tunnel thrusters' authority). Captured is the hull rule of
-    :class:`auvsym.ocp.verify.DockingOutcome`.
+    the current across the dock axis (what decides most of them: the tunnel thrusters' authority).
+    Captured is the hull rule of :class:`auvsym.ocp.verify.DockingOutcome`.
 
     Parameters
     ----------

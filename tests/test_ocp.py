@@ -230,6 +230,11 @@ def test_mpc_re_solves_within_their_iteration_budget(solutions):
     assert max(free) > 2 and spent and max(spent) <= 2 and outcome.reached
 
 
+def test_cli_dock_study_refuses_a_budget_below_one_iteration(capsys):
+    assert auvsym.cli.main(["dock-study", "vertical_plane", "--runs", "1", "--mpc-budget", "0"]) == 2
+    assert "--mpc-budget must be at least 1 iteration, not 0" in capsys.readouterr().err
+
+
 def test_cli_dock_study_writes_results(tmp_path, capsys):
     out = tmp_path / "study.csv"
     code = auvsym.cli.main(["dock-study", "vertical_plane", "--runs", "1", "--seed", "1", "--out", str(out)])

@@ -48,6 +48,9 @@ def register(sub) -> None:
     study.add_argument("--seed", type=int, default=0)
     study.add_argument("--workers", type=int, default=1, help="local worker processes")
     study.add_argument("--dask", metavar="ADDRESS", default=None, help="dask.distributed scheduler address")
+    study.add_argument("--mpc-budget", metavar="ITERATIONS", type=int, default=None,
+                       help="iteration budget of each MPC re-solve for runs that stray from their plan (default: "
+                            "the solver's 500); a budget makes a study much cheaper and its MPC weaker")
     study.add_argument("--out", metavar="FILE", default="dock_study.csv",
                        help="per-run results CSV (default: dock_study.csv in the current folder)")
     study.add_argument("--map", metavar="FILE", default=None,
@@ -168,11 +171,13 @@ def _dock_phases(args, phase) -> int:
 
 def _study(args) -> int:
     from auvsym.ocp import load_scenario
-    from auvsym.ocp.study import run_study
+    from auvsym.ocp.study import StudyOptions, run_study
 
+    if args.mpc_budget is not None and args.mpc_budget < 1:
+        raise ValueError(f"--mpc-budget must be at least 1 iteration, not {args.mpc_budget}")
     scenario = load_scenario(args.scenario)
     result = run_study(scenario, runs=args.runs, seed=args.seed, workers=args.workers, dask_address=args.dask,
-                       progress=True)
+                       options=StudyOptions(mpc_max_iter=args.mpc_budget), progress=True)
     print(result.summary())
     from pathlib import Path
 
