@@ -69,6 +69,7 @@ class Record:
     lam_x: np.ndarray
 
     def to_bytes(self) -> bytes:
+        """The record as the bytes of a compressed ``.npz`` (what :meth:`read` reads back)."""
         buffer = io.BytesIO()
         np.savez_compressed(buffer, request=self.request, problem_key=self.problem_key, intervals=self.intervals,
                             funnel=self.funnel, w=self.w, lam_g=self.lam_g, lam_x=self.lam_x)
