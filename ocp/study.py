@@ -238,7 +238,9 @@ def run_case(scenario: Scenario, case: dict, options: StudyOptions = StudyOption
         ``entry_speed`` [m/s] (ground speed along the axis) there, ``clearance`` [m] (the smallest
         distance between the hull and the funnel wall over the flown path, negative through it),
         ``heading_inside`` [rad] (the worst heading error while inside the funnel's length),
-        ``plan_clearance`` [m] and ``plan_heading_inside`` [rad] (the same of the plan), ``solve_time``
+        ``plan_clearance`` [m] and ``plan_heading_inside`` [rad] (the same of the plan),
+        ``plan_corridor_excess`` (the plan's largest excess over the alignment corridor, relative to its
+        bound: <= 0 inside it, see :class:`auvsym.ocp.geometry.PathReport`), ``solve_time``
         [s] summed over the attempts, ``iterations``, ``intervals``, ``attempts``, ``tvlqr_captured``
         (bool), ``deviation`` [m] of the TVLQR run from the plan, ``controller``: "tvlqr", "mpc"
         (re-planned) or "none" (no plan); ``verdict`` of the planner (:class:`auvsym.ocp.plan.Plan`) and
@@ -255,7 +257,7 @@ def run_case(scenario: Scenario, case: dict, options: StudyOptions = StudyOption
     if solution is None or not solution.success:
         result.update(converged=False, captured=False, radial=math.nan, heading_error=math.nan,
                       entry_speed=math.nan, clearance=math.nan, heading_inside=math.nan, plan_clearance=math.nan,
-                      plan_heading_inside=math.nan, solve_time=solve_time,
+                      plan_heading_inside=math.nan, plan_corridor_excess=math.nan, solve_time=solve_time,
                       iterations=solution.iterations if solution is not None else -1,
                       tvlqr_captured=False, deviation=math.nan, controller="none")
         return result
@@ -271,7 +273,8 @@ def run_case(scenario: Scenario, case: dict, options: StudyOptions = StudyOption
     result.update(converged=True, captured=outcome.captured, radial=outcome.radial if outcome.reached else math.nan,
                   heading_error=outcome.heading, entry_speed=outcome.speed, clearance=outcome.path.clearance,
                   heading_inside=outcome.path.heading_inside, plan_clearance=report.clearance,
-                  plan_heading_inside=report.heading_inside, solve_time=solve_time,
+                  plan_heading_inside=report.heading_inside, plan_corridor_excess=report.corridor_excess,
+                  solve_time=solve_time,
                   iterations=solution.iterations, tvlqr_captured=tvlqr_captured, deviation=deviation,
                   controller=controller)
     return result
@@ -403,6 +406,10 @@ class StudyResult:
         plan_clear = np.array([c.get("plan_clearance", math.nan) for c in self.cases], float)
         if np.any(np.isfinite(clear)):
             through = int(np.sum(clear < 0))
+            excess = np.array([c.get("plan_corridor_excess", math.nan) for c in self.cases], float)
+            if np.any(np.isfinite(excess)):
+                lines.append(f"alignment corridor: {int(np.sum(excess > 0))} plans outside it (largest excess "
+                             f"{max(float(np.nanmax(excess)), 0.0):.1%} of its bound)")
             lines.append(f"hull clearance to the funnel wall: plans min {np.nanmin(plan_clear) * 100:+.1f} cm "
                          f"({int(np.sum(plan_clear < 0))} through the wall), flown min "
                          f"{np.nanmin(clear) * 100:+.1f} cm ({through} through the wall"

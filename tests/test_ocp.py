@@ -239,15 +239,18 @@ def test_cli_dock_study_writes_results(tmp_path, capsys):
     out = tmp_path / "study.csv"
     code = auvsym.cli.main(["dock-study", "vertical_plane", "--runs", "1", "--seed", "1", "--out", str(out)])
     assert code == 0
-    assert "capture probability" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "capture probability" in printed and "alignment corridor: 0 plans outside it" in printed
     rows = out.read_text().splitlines()
     assert len(rows) == 2 and rows[0].startswith("index,range,bearing")
     # per run: the hull's smallest clearance to the wall, planned and flown, and the worst heading error inside
     # the funnel; captured only if the flown hull never crossed the wall
     run = dict(zip(rows[0].split(","), rows[1].split(","), strict=True))
-    for key in ("clearance", "plan_clearance", "heading_inside", "plan_heading_inside", "verdict"):
+    for key in ("clearance", "plan_clearance", "heading_inside", "plan_heading_inside", "plan_corridor_excess",
+                "verdict"):
         assert key in run
-    assert run["verdict"] == "solved" and float(run["plan_clearance"]) >= 0
+    # the plan keeps the hull clear of the wall and stays inside the alignment corridor
+    assert run["verdict"] == "solved" and float(run["plan_clearance"]) >= 0 and float(run["plan_corridor_excess"]) <= 0
     assert run["captured"] == "False" or float(run["clearance"]) >= 0
     assert (tmp_path / "study_map.png").read_bytes().startswith(b"\x89PNG")
 
