@@ -63,8 +63,10 @@ def _interrupt(tmp_path: Path, argv: list[str], compilers: int) -> tuple[subproc
     pids_file = tmp_path / "pids"
     env = {**os.environ, "CC": str(cc), "SLOWCC_PIDS": str(pids_file), "AUVSYM_CACHE_DIR": str(tmp_path / "cache"),
            "PYTHONPATH": str(REPO)}
+    # SIGINT back to its default in the child, as on a terminal: a suite started as a background job (``&``
+    # in a script) inherits SIGINT ignored, and Python then installs no KeyboardInterrupt handler
     child = subprocess.Popen(argv, cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                             start_new_session=True)
+                             start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
     def pids():
         return [int(line) for line in pids_file.read_text().split()] if pids_file.exists() else []
