@@ -1,20 +1,21 @@
 """Remembered plans: the solved plan of a request, kept to warm-start the same request the next time.
 
 ``auvsym dock`` remembers the plan it solved (its decision vector and multipliers, on the horizon and
-funnel form the robust path of :mod:`auvsym.ocp.plan` chose) under a key of the request: the
-:func:`auvsym.ocp.library.library_key` of the scenario's problem (the vehicle's parameter values, the
-model's options, every scenario section but the start and the current), the start state and the
-current, bit for bit. The next run of the same request re-solves the same NLP from there with IPOPT's
-warm start: the same optimum in a few iterations instead of the cold path's hundred and more, and so
-also fast on CasADi's virtual machine while the compiled derivatives are still being built. A bundled
-scenario may ship its own plan (``scenarios/<name>.plan.npz`` beside its TOML, written by
-``python -m auvsym.ocp.recall NAME``), so that the first run on a fresh machine starts there too.
+funnel form the robust path of :mod:`auvsym.ocp.plan` chose) under a key of the request (every
+section of the scenario, its start and current included), with the
+:func:`auvsym.ocp.library.library_key` of the problem it was solved on (the vehicle's parameter values,
+the model's options, the horizon), which must match the problem rebuilt when it is used. The next run
+of the same request re-solves the same NLP from there with IPOPT's warm start: the same optimum in a
+few iterations instead of the cold path's hundred and more, and so also fast on CasADi's virtual
+machine while the compiled derivatives are still being built. A bundled scenario may ship its own
+plan (``scenarios/<name>.plan.npz`` beside its TOML, written by ``python -m auvsym.ocp.recall NAME``),
+so that the first run on a fresh machine starts there too.
 
 A remembered plan never changes the problem, only where the solver starts: a record whose problem key
-differs from the problem rebuilt today (another vehicle table, model option or scenario section) is
-ignored, and a re-solve that does not converge falls back to the cold path. Records are compressed
-``.npz`` files (NumPy only, no pickles) under :func:`auvsym.codegen.cache.cache_dir` ``/plans/requests/``,
-written atomically.
+differs from the problem rebuilt today (another vehicle table or model option) is not used, and a
+re-solve that does not converge falls back to the cold path. Records are compressed ``.npz`` files
+(NumPy only, no pickles) under :func:`auvsym.codegen.cache.cache_dir` ``/plans/requests/``, written
+atomically.
 """
 
 from __future__ import annotations
@@ -33,7 +34,6 @@ from auvsym.io import atomic_write_bytes
 
 from .library import _solution, _warm_solver, library_key
 from .plan import Attempt, Plan, _problem, _refined
-from .problem import DockingProblem
 from .scenario import Scenario
 
 __all__ = ["Record", "request_key", "recall", "remember", "bundled_path", "write_bundled"]
@@ -88,27 +88,24 @@ class Record:
             return None
 
 
-def request_key(problem: DockingProblem, x0: np.ndarray, current: np.ndarray) -> str:
-    """SHA-256 of a request: the scenario's problem (:func:`~auvsym.ocp.library.library_key`), the start
-    state and the current (bit for bit).
+def request_key(scenario: Scenario) -> str:
+    """SHA-256 of a request: every section of the scenario (its start and current included), exactly.
+
+    What else a plan depends on (the vehicle's parameter values, the model it builds) is checked when the
+    record is used, by its problem key: a record found under this key for a vehicle table edited since is
+    named stale and replaced.
 
     Parameters
     ----------
-    problem : DockingProblem
-        The scenario's problem on its own intervals (:func:`auvsym.ocp.plan._problem`).
-    x0 : numpy.ndarray, shape (nx,)
-        Reduced start state [m/s, rad/s, m, rad].
-    current : numpy.ndarray, shape (nc,)
-        NED current [m/s].
+    scenario : Scenario
 
     Returns
     -------
     str
         64 hexadecimal digits.
     """
-    text = "|".join([str(_FORMAT), library_key(problem)] + [float(v).hex() for v in np.ravel(x0)]
-                    + [float(v).hex() for v in np.ravel(current)])
-    return hashlib.sha256(text.encode("ascii")).hexdigest()
+    text = f"{_FORMAT}|{sorted(vars(scenario).items())!r}"
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
 def records_dir() -> Path:
@@ -123,12 +120,6 @@ def _cache_path(key: str) -> Path:
 def bundled_path(scenario: Scenario) -> Path:
     """Where a bundled scenario's own plan is shipped: ``scenarios/<name>.plan.npz`` in the package."""
     return _SCENARIOS / f"{scenario.name}.plan.npz"
-
-
-def _request(scenario: Scenario) -> tuple[DockingProblem, np.ndarray, np.ndarray, str]:
-    base = _problem(scenario)
-    x0, current = base.initial_state(), base.current()
-    return base, x0, current, request_key(base, x0, current)
 
 
 def recall(scenario: Scenario, guard: float | None = None) -> tuple[Plan | None, str]:
@@ -149,7 +140,7 @@ def recall(scenario: Scenario, guard: float | None = None) -> tuple[Plan | None,
     note : str
         One line for the user: where the plan came from, or why it was not used ("" when there was none).
     """
-    _, x0, current, key = _request(scenario)
+    key = request_key(scenario)
     record, source, damaged = None, "", []
     for path, where in ((_cache_path(key), "remembered"), (bundled_path(scenario), "bundled")):
         found = Record.read(path) if path.exists() else None
@@ -161,6 +152,7 @@ def recall(scenario: Scenario, guard: float | None = None) -> tuple[Plan | None,
     if record is None:
         return None, (f"the plan file {damaged[0]} is unreadable (no warm start); solving afresh" if damaged else "")
     problem = _problem(scenario, record.intervals, record.funnel)
+    x0, current = problem.initial_state(), problem.current()
     if library_key(problem) != record.problem_key:
         return None, f"the {source} plan of this request was solved on another problem; solving afresh"
     solver = _warm_solver(problem, guard=guard)
@@ -195,7 +187,7 @@ def remember(scenario: Scenario, result: Plan, path: Path | None = None) -> Path
     """
     if result.verdict != "solved" or result.solution is None:
         return None
-    _, _, _, key = _request(scenario)
+    key = request_key(scenario)
     solution = result.solution
     record = Record(request=key, problem_key=library_key(result.problem), intervals=result.problem.N,
                     funnel=result.problem.funnel, w=solution.w, lam_g=solution.lam_g, lam_x=solution.lam_x)

@@ -59,8 +59,8 @@ def test_the_bundled_default_plan_belongs_to_todays_default_problem():
     solved: regenerate it with ``python -m auvsym.ocp.recall default``."""
     scenario = ocp.load_scenario("default")
     record = recall.Record.read(recall.bundled_path(scenario))
-    base, x0, current, key = recall._request(scenario)
-    assert record is not None and record.request == key, "regenerate: python -m auvsym.ocp.recall default"
+    assert record is not None and record.request == recall.request_key(scenario), \
+        "regenerate: python -m auvsym.ocp.recall default"
     problem = _problem(scenario, record.intervals, record.funnel)
     assert record.problem_key == library_key(problem)
     assert record.w.shape == (problem.layout.size,) and np.all(np.isfinite(record.w))
