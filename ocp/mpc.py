@@ -105,6 +105,7 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Truth | None = N
     if replanning.dyn.nX != problem.dyn.nX or replanning.scenario.dock != problem.scenario.dock:
         raise ValueError("mpc_problem must be the same vehicle model and dock as problem (another grid)")
     warm = None  # the re-solving solver, built when first needed
+    budget = None if max_iter is None else {f"{solver}.max_iter": int(max_iter)}
     # the real-time iteration's QP keeps the constraints hard; when it fails, the soft re-solve takes over
     if real_time and rti is None:
         rti = RealTimeIteration(problem if mpc_problem is None else mpc_problem)
@@ -146,7 +147,6 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Truth | None = N
             plan = _plan(replanning, shifted, step.w, step.time, step.qp_iterations)
             spent = step.qp_iterations
         else:
-            budget = None if max_iter is None else {f"{solver}.max_iter": int(max_iter)}
             warm = Solver(replanning, solver, warm=True, options=budget) if warm is None else warm
             try:
                 plan = warm.solve(shifted, x0=X[:nx], a0=X[nx:], current=current)
