@@ -74,3 +74,12 @@ def test_cli_dock_remembers_its_plan_and_cold_ignores_it(tmp_path, cache, capsys
     assert "warm-started from the remembered plan of this request" in capsys.readouterr().out
     assert auvsym.cli.main([*args, "--cold"]) == 0
     assert "warm start" not in capsys.readouterr().out
+
+
+def test_cli_dock_runs_when_its_plan_cannot_be_remembered(tmp_path, monkeypatch, capsys):
+    blocked = tmp_path / "a file"
+    blocked.write_text("")
+    monkeypatch.setattr(recall, "records_dir", lambda: blocked / "records")  # a folder inside a file: no write
+    assert auvsym.cli.main(["dock", "vertical_plane", "--no-plot", "--plot", str(tmp_path / "plots")]) == 0
+    assert "auvsym dock: warning: the plan is not remembered for the next run" in capsys.readouterr().err
+    assert (tmp_path / "plots" / "trajectory.csv").exists()

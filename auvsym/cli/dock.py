@@ -140,7 +140,10 @@ def _dock_phases(args, phase) -> int:
     if args.library is None:
         from auvsym.ocp.recall import remember
 
-        remember(scenario, result)  # the next run of this request starts from this plan
+        try:
+            remember(scenario, result)  # the next run of this request starts from this plan
+        except OSError as exc:  # a cache that cannot be written costs the next run its warm start, not this run
+            print(f"auvsym dock: warning: the plan is not remembered for the next run ({exc})", file=sys.stderr)
     with phase("verify"):
         t, X = plan_path(problem, solution)
         fraction = scenario.limits["plan_fraction"]
