@@ -143,10 +143,12 @@ def recall(scenario: Scenario, guard: float | None = None) -> tuple[Plan | None,
     key = request_key(scenario)
     record, source, damaged = None, "", []
     for path, where in ((_cache_path(key), "remembered"), (bundled_path(scenario), "bundled")):
-        found = Record.read(path) if path.exists() else None
-        if path.exists() and found is None:
+        if not path.exists():
+            continue
+        found = Record.read(path)
+        if found is None:
             damaged.append(str(path))
-        if found is not None and found.request == key:
+        elif found.request == key:
             record, source = found, where
             break
     if record is None:

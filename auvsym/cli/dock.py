@@ -101,7 +101,7 @@ def _dock_phases(args, phase) -> int:
         from auvsym.ocp.library import build_command
 
         return build_command(scenario, args.library_plans, args.guard)
-    start = time.perf_counter()
+    start, recalled = time.perf_counter(), False
     with phase("solve"):  # the planner marks its own build and guess phases inside
         if args.library == "use":
             from auvsym.ocp.library import use_command
@@ -113,6 +113,7 @@ def _dock_phases(args, phase) -> int:
                 from auvsym.ocp.recall import recall
 
                 result, note = recall(scenario, args.guard)
+                recalled = result is not None
                 if note:
                     print(note)
             if result is None:
@@ -137,7 +138,7 @@ def _dock_phases(args, phase) -> int:
         print(f"auvsym dock: scenario {scenario.name}: the plan's hull crosses the funnel wall by "
               f"{-planned.clearance * 100:.1f} cm; not written", file=sys.stderr)
         return 1
-    if args.library is None:
+    if args.library is None and not recalled:  # a recalled plan is already kept (cache or package)
         from auvsym.ocp.recall import remember
 
         try:
