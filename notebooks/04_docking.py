@@ -35,6 +35,7 @@ import matplotlib
 
 if not os.environ.get("MPLBACKEND"):
     matplotlib.use("Agg")
+import matplotlib.pyplot  # noqa: F401  (in Jupyter: activates the inline display of the figures returned below)
 import numpy as np
 
 from auvsym.ocp import load_scenario
