@@ -6,12 +6,15 @@ heading, depth offset, speed, current direction), all on one problem (the scenar
 ``N`` intervals), each with its multipliers. A new request is described by the same start features
 (:func:`start_features`: range [m], bearing, heading error [rad], depth offset [m], surge speed [m/s] and
 the current along and across the dock axis [m/s]), compared by a distance normalised by the library's
-sampled spans, and warm-started from its nearest plan(s): the reduced states of every stored node are
-shifted by the start offset, fading linearly to nothing at the dock (so the end stays in the dock), the
-shifted plans of the neighbours are blended with inverse-distance weights, and IPOPT re-solves from
-there with the nearest plan's multipliers (:func:`warm_start`, :func:`solve_from_library`; the second
-nearest plan if that re-solve fails, then the robust path of :func:`auvsym.ocp.plan.plan`). The re-solve
-is a full solve of the same NLP: the library changes where the solver starts, never the problem it
+sampled spans, and warm-started from its nearest plan(s): each stored plan carries its sensitivity
+``dw*/dp`` to its start and current (:mod:`auvsym.ocp.parametric`), so the request starts from the
+first-order prediction ``w*_i + dw*/dp (p - p_i)`` of its own optimum (clipped to the variable bounds;
+a plan whose sensitivity could not be computed is shifted instead: the reduced states of every node moved
+by the start offset, fading linearly to nothing at the dock), the predictions of the neighbours are
+blended with inverse-distance weights, and IPOPT re-solves from there with the nearest plan's
+multipliers (:func:`warm_start`, :func:`solve_from_library`; the second nearest plan if that re-solve
+fails, then the robust path of :func:`auvsym.ocp.plan.plan`). The re-solve is a full solve of the same
+NLP: the library changes where the solver starts, never the problem it
 solves. The problem is not convex, so a start elsewhere may end in another local optimum: on the small
 vertical-plane problem the re-solves met the cold solves' optima within 1e-7; on D1/D2 at N = 100 the
 cold solves of new starts often stopped at 500 iterations where the library's converged.
@@ -41,6 +44,7 @@ from auvsym.codegen.cache import cache_dir
 from auvsym.errors import AuvsymError
 from auvsym.io import atomic_write_bytes
 
+from .parametric import optimum_sensitivity
 from .plan import Attempt, Plan, _problem, plan_case
 from .problem import DockingProblem
 from .scenario import Scenario
@@ -54,7 +58,7 @@ __all__ = ["FEATURES", "LIBRARY_VERSION", "WARM_MAX_ITER", "WARM_RADIUS", "Libra
 #: The start features a request is compared by (:func:`start_features`).
 FEATURES = ("range", "bearing", "heading", "depth_offset", "speed", "current_along", "current_across")
 #: Format version of the stored file (part of the key).
-LIBRARY_VERSION = 1
+LIBRARY_VERSION = 2
 #: The smallest span a feature is normalised by (a factor the library does not vary, e.g. the bearing in
 #: 3DOF): [m, rad, rad, m, m/s, m/s, m/s]
 _MIN_SPAN = np.array([1.0, math.radians(5), math.radians(5), 0.5, 0.1, 0.05, 0.05])
@@ -99,6 +103,9 @@ class PlanLibrary:
         Optimal decision vectors and bound multipliers.
     lam_g : numpy.ndarray, shape (M, ng)
         Constraint multipliers.
+    sensitivity : numpy.ndarray, shape (M, size, nx + nc), float32
+        ``dw*/dp`` of every plan (:func:`auvsym.ocp.parametric.optimum_sensitivity`); NaN for a plan where
+        it could not be computed.
     cost : numpy.ndarray, shape (M,)
         Optimal costs.
     iterations : numpy.ndarray, shape (M,)
@@ -118,6 +125,7 @@ class PlanLibrary:
     w: np.ndarray
     lam_x: np.ndarray
     lam_g: np.ndarray
+    sensitivity: np.ndarray
     cost: np.ndarray
     iterations: np.ndarray
     options: dict
@@ -156,7 +164,7 @@ class PlanLibrary:
         """
         buffer = io.BytesIO()
         arrays = {name: getattr(self, name) for name in ("features", "spans", "x0", "current", "w", "lam_x", "lam_g",
-                                                         "cost", "iterations")}
+                                                         "sensitivity", "cost", "iterations")}
         meta = {"version": LIBRARY_VERSION, "key": self.key, "scenario": self.scenario, "N": self.N,
                 "options": self.options}
         np.savez_compressed(buffer, meta=np.array(json.dumps(meta)), **arrays)
@@ -324,6 +332,14 @@ def _plan_one(scenario: Scenario, problem: DockingProblem, x0: np.ndarray, curre
     return (solution, -1) if solution.success else (None, -1)
 
 
+def _sensitivity(problem: DockingProblem, solution: Solution) -> np.ndarray:
+    """The plan's ``dw*/dp``, or NaN where its KKT matrix cannot be factorised (the plan is then shifted)."""
+    try:
+        return optimum_sensitivity(problem, solution)
+    except RuntimeError:  # SuperLU: singular even with the regularisation
+        return np.full((problem.layout.size, problem.dyn.nx + problem.dyn.nc), np.nan)
+
+
 def build_library(scenario: Scenario, plans: int = 40, seed: int = 0, options: StudyOptions | None = None,
                   intervals: int | None = None, guard: float | None = 120.0, progress: bool = False,
                   path: str | Path | None = None, write: bool = True) -> PlanLibrary:
@@ -371,7 +387,8 @@ def build_library(scenario: Scenario, plans: int = 40, seed: int = 0, options: S
         x0, current = case_conditions(problem, case, options)
         solution, iterations = _plan_one(scenario, problem, x0, current, guard)
         if solution is not None:
-            rows.append((start_features(problem, x0, current), x0, current, solution, iterations))
+            rows.append((start_features(problem, x0, current), x0, current, solution, iterations,
+                         _sensitivity(problem, solution)))
     if not rows:
         raise LibraryError(f"scenario {scenario.name!r}: none of the {plans} starts could be planned on "
                            f"N = {problem.N}; no library written")
@@ -380,7 +397,8 @@ def build_library(scenario: Scenario, plans: int = 40, seed: int = 0, options: S
         features=np.array([r[0] for r in rows]), spans=_spans(problem, options), x0=np.array([r[1] for r in rows]),
         current=np.array([r[2] for r in rows]), w=np.array([r[3].w for r in rows]),
         lam_x=np.array([r[3].lam_x for r in rows]), lam_g=np.array([r[3].lam_g for r in rows]),
-        cost=np.array([r[3].cost for r in rows]), iterations=np.array([r[4] for r in rows], int),
+        sensitivity=np.array([r[5] for r in rows], np.float32), cost=np.array([r[3].cost for r in rows]),
+        iterations=np.array([r[4] for r in rows], int),
         options={**asdict(options), "seed": seed, "requested": plans})
     if write:
         library.save(default_path(scenario) if path is None else path)
@@ -434,10 +452,11 @@ def warm_start(problem: DockingProblem, library: PlanLibrary, x0: np.ndarray, cu
                neighbours: int = 1, rank: int = 0) -> WarmStart:
     """The warm start of a request from its nearest plans (module docstring).
 
-    Each neighbour's nodes are shifted by its start offset ``dx = x0 - x0_i`` (reduced state, heading
-    wrapped) times ``1 - k / N`` at node ``k``; the shifted decision vectors are blended with weights
-    ``1 / d_i`` (``d_i`` the normalised distance; a plan at distance 0 is taken alone). The multipliers
-    are the nearest plan's.
+    Each neighbour ``i`` predicts the request's optimum to first order, ``w_i + dw*/dp (p - p_i)`` with
+    ``p = [x0; c]`` (heading wrapped), clipped to the variable bounds; a neighbour without a sensitivity is
+    shifted instead: its nodes moved by the start offset ``dx = x0 - x0_i`` times ``1 - k / N`` at node
+    ``k``. The predictions are blended with weights ``1 / d_i`` (``d_i`` the normalised distance; a plan at
+    distance 0 is taken alone). The multipliers are the nearest plan's.
 
     Parameters
     ----------
@@ -463,23 +482,31 @@ def warm_start(problem: DockingProblem, library: PlanLibrary, x0: np.ndarray, cu
     order = np.argsort(distance)[int(rank):int(rank) + max(1, int(neighbours))]
     if distance[order[0]] == 0.0:
         order = order[:1]
-    lay, nx = problem.layout, problem.dyn.nx
-    fade = 1.0 - np.arange(lay.N + 1) / lay.N
-    angles = [problem.index(n) for n in ("phi", "theta", "psi") if n in problem.dyn.state_names]
     weights = 1.0 / np.maximum(distance[order], 1e-12)
-    blend = np.zeros(lay.size)
-    for i, weight in zip(order, weights / weights.sum(), strict=True):
-        X, T, adot, Xc = lay.split(library.w[i])
-        dx = x0 - library.x0[i]
-        dx[angles] = (dx[angles] + math.pi) % (2 * math.pi) - math.pi
-        X = X.copy()
-        X[:, :nx] += fade[:, None] * dx
-        blend += weight * lay.join(X, T, adot, Xc if lay.ncol else None)
+    blend = sum(weight * _predicted(problem, library, i, x0, current)
+                for i, weight in zip(order, weights / weights.sum(), strict=True))
     nearest = int(order[0])
     guess = _solution(problem, blend, library.lam_g[nearest].copy(), library.lam_x[nearest].copy(), current)
     return WarmStart(guess=guess, nearest=nearest, distance=float(distance[nearest]), neighbours=order,
                      lookup_time=time.process_time() - start, features=library.features[nearest].copy(),
                      plans=len(library))
+
+
+def _predicted(problem: DockingProblem, library: PlanLibrary, i: int, x0: np.ndarray, current: np.ndarray
+               ) -> np.ndarray:
+    """Plan ``i`` carried over to the request ``(x0, current)`` (:func:`warm_start`)."""
+    lay, nx = problem.layout, problem.dyn.nx
+    angles = [problem.index(n) for n in ("phi", "theta", "psi") if n in problem.dyn.state_names]
+    dx = x0 - library.x0[i]
+    dx[angles] = (dx[angles] + math.pi) % (2 * math.pi) - math.pi
+    sensitivity = library.sensitivity[i]
+    if np.all(np.isfinite(sensitivity)):
+        low, high = problem.variable_bounds(None)
+        return np.clip(library.w[i] + sensitivity @ np.concatenate([dx, current - library.current[i]]), low, high)
+    X, T, adot, Xc = lay.split(library.w[i])
+    X = X.copy()
+    X[:, :nx] += (1.0 - np.arange(lay.N + 1) / lay.N)[:, None] * dx
+    return lay.join(X, T, adot, Xc if lay.ncol else None)
 
 
 def solve_from_library(scenario: Scenario, library: PlanLibrary | str | Path | None = None,

@@ -1,6 +1,8 @@
 """The plan library: it round-trips through its file, refuses another problem's file with a clear error, and
 a request warm-started from it reaches the cold solve's optimum in fewer iterations."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -67,18 +69,26 @@ def test_a_new_start_from_the_library_reaches_the_cold_optimum_in_fewer_iteratio
     np.testing.assert_allclose(warm.X[0, :problem.dyn.nx], x0, atol=1e-8)
 
 
-def test_the_warm_start_is_the_nearest_plan_shifted_onto_the_new_start(small, stored):
+def test_the_warm_start_predicts_the_new_optimum_better_than_the_shifted_plan(small, stored):
     lib, _ = stored
     problem = library._problem(small, lib.N)
     x0 = lib.x0[2].copy()
     x0[problem.index("z")] += 0.4
     ws = library.warm_start(problem, lib, x0, lib.current[2])
     assert ws.nearest == 2
-    X, _, _, _ = problem.layout.split(ws.guess.w)
-    stored_X = problem.layout.split(lib.w[2])[0]
-    np.testing.assert_allclose(X[0, :problem.dyn.nx], x0, atol=1e-12)  # the new start ...
-    np.testing.assert_allclose(X[-1], stored_X[-1])  # ... and the stored plan's end in the dock
     np.testing.assert_array_equal(ws.guess.lam_g, lib.lam_g[2])
+    X = problem.layout.split(ws.guess.w)[0]
+    np.testing.assert_allclose(X[0, :problem.dyn.nx], x0, atol=1e-6)  # dw/dx0 is the identity on the start
+
+    # a plan without its sensitivity is shifted onto the new start, its end left in the dock
+    unknown = dataclasses.replace(lib, sensitivity=np.full_like(lib.sensitivity, np.nan))
+    shifted = library.warm_start(problem, unknown, x0, lib.current[2])
+    X_shift, stored_X = problem.layout.split(shifted.guess.w)[0], problem.layout.split(lib.w[2])[0]
+    np.testing.assert_allclose(X_shift[0, :problem.dyn.nx], x0, atol=1e-12)
+    np.testing.assert_allclose(X_shift[-1], stored_X[-1])
+
+    optimum = ocp.Solver(problem).solve(ws.guess, x0=x0, current=lib.current[2])
+    assert np.linalg.norm(ws.guess.w - optimum.w) < 0.5 * np.linalg.norm(shifted.guess.w - optimum.w)
 
 
 def test_cli_library_use_without_a_library_says_so_in_one_line(tmp_path, monkeypatch, capsys):
