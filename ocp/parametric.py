@@ -34,8 +34,8 @@ from .solve import Solution
 __all__ = ["ACTIVE_TOL", "optimum_sensitivity"]
 
 #: A constraint (or bound) whose multiplier is larger than this in magnitude is held active. Measured on the
-#: default scenario at N = 100 (5 new starts, 1 m to 3 m and 5-10 deg off): holding only these (6
-#: constraints) predicts the re-solved optimum 5-12x better than the shifted plan; 1e-4 or 1e-6 (25 and
+#: default scenario at N = 100 (5 new starts, 1 m to 3 m, 5-10 deg or 0.2 m/s off): holding only these (6
+#: constraints) predicts the re-solved optimum 3-13x better than the shifted plan; 1e-4 or 1e-6 (25 and
 #: 228 constraints, most of them barely active at IPOPT's tolerance) predicted worse than the shift on some.
 ACTIVE_TOL = 1e-3
 #: Regularisation of the KKT matrix: the active rows are not always independent (a rate at its bound and
