@@ -35,8 +35,9 @@ __all__ = ["ACTIVE_TOL", "optimum_sensitivity"]
 
 #: A constraint (or bound) whose multiplier is larger than this in magnitude is held active. Measured on the
 #: default scenario at N = 100 (5 new starts, 1 m to 3 m, 5-10 deg or 0.2 m/s off): holding only these (6
-#: constraints) predicts the re-solved optimum 3-13x better than the shifted plan; 1e-4 or 1e-6 (25 and
-#: 228 constraints, most of them barely active at IPOPT's tolerance) predicted worse than the shift on some.
+#: constraints) predicts the re-solved optimum 3-13x better than the shifted plan; 1e-4 (25 constraints)
+#: predicted 1-7x worse than 1e-3, and 1e-6 (228, most of them barely active at IPOPT's tolerance) worse
+#: than the shift on two of the five.
 ACTIVE_TOL = 1e-3
 #: Regularisation of the KKT matrix: the active rows are not always independent (a rate at its bound and
 #: the constraint it enters), and a singular factorisation must not end a library build.
