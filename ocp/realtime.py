@@ -20,6 +20,16 @@ before the next measurement arrives; and the **feedback** (:meth:`RealTimeIterat
 measured state, the present actuators and the remaining time, which enter the QP only as the bounds of
 the first node, and solve the QP once), the only delay between a measurement and the new controls.
 :meth:`RealTimeIteration.step` runs both, one after the other: the same iterates as one combined QP.
+
+With ``predictor`` (the default) the preparation also solves the QP at the *predicted* first node (the
+shifted iterate's own) on an active set: the previous sample's, repaired by primal-dual active-set steps
+(:mod:`auvsym.ocp.active_set`, one banded Cholesky factorisation each), and keeps its factorisation. The
+feedback is then one back-substitution for the measured node (the measurement enters the QP only through
+the bounds of the fixed first node, so the solution is affine in it while the active set holds): the
+tangential predictor of Diehl's initial-value embedding, and the QP's exact solution when its check passes
+(no inactive constraint violated, no active multiplier of the wrong sign). When it does not (the
+measurement changed the active set), or the preparation found no active set, the feedback falls back to
+the plain HPIPM solve (counted in :attr:`RealTimeIteration.fallbacks`).
 """
 
 from __future__ import annotations
@@ -30,6 +40,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from .active_set import ActiveSet, BandedKKT, KKTFactor, KKTSolution
 from .derivatives import compiled_stage_derivatives, stage_jacobian_rows
 from .problem import DockingProblem
 from .verify import tracking_weights
@@ -40,6 +51,9 @@ _REGULARISATION = 1e-6  # on the final-time entries, which carry no weight (T is
 _QP_INFINITY = 1e4  # HPIPM sees bounds as numbers: +-1e4 on a step is unbounded here, and keeps it well scaled
 _TERMINAL_WEIGHT = 10.0  # Qf = 10 Q, as the TVLQR
 _QP_ITERATIONS = 50  # HPIPM stops at 15 by default; the re-plans of the D3 problems take 9-25
+_PREPARATION_FACTORISATIONS = 2  # the preparation's budget for repairing the previous active set
+_FEEDBACK_STEPS = 8  # active sets the feedback may try (updates of the prepared factorisation only)
+_FEEDBACK_UPDATES = 60  # bounds whose status the feedback may change (one back-substitution each)
 
 
 @dataclass(frozen=True)
@@ -53,7 +67,8 @@ class RTIStep:
     time : float
         Wall time of the iteration [s]: preparation, feedback and the gap check of the new iterate.
     qp_iterations : int
-        HPIPM's interior-point iterations.
+        HPIPM's interior-point iterations (of the fallback, or of the preparation's first active-set
+        guess), plus the preparation's active-set factorisations with ``predictor``.
     success : bool
         HPIPM converged and the new iterate's dynamics gaps are below ``RealTimeIteration.max_gap``.
     status : str
@@ -63,7 +78,10 @@ class RTIStep:
     preparation_time : float
         Wall time of the preparation phase [s] (linearisation and QP data, before the measurement).
     feedback_time : float
-        Wall time of the feedback phase [s] (the measurement inserted, one HPIPM solve).
+        Wall time of the feedback phase [s] (the measurement inserted, one back-substitution or one HPIPM
+        solve).
+    predicted : bool
+        The feedback was the back-substitution of the prepared active set (no HPIPM solve).
     """
 
     w: np.ndarray
@@ -74,6 +92,7 @@ class RTIStep:
     step: float
     preparation_time: float = 0.0
     feedback_time: float = 0.0
+    predicted: bool = False
 
 
 @dataclass(frozen=True)
@@ -86,17 +105,27 @@ class PreparedQP:
         The linearisation point.
     current : numpy.ndarray, shape (nc,)
         The current [m/s] it was linearised in.
-    data : dict of casadi.DM
-        HPIPM's ``g``, ``a``, ``lba``, ``uba`` and the variable bounds ``lbx``, ``ubx`` without the first
-        node's (set by the feedback).
+    data : dict
+        HPIPM's ``a`` (casadi.DM) and ``g``, ``lba``, ``uba`` and the variable bounds ``lbx``, ``ubx``
+        (numpy, the first node's placeholders set by the feedback), ``a_nz`` the nonzeros of ``a``.
     time : float
         Wall time of the preparation [s].
+    factor : KKTFactor, optional
+        The factorised KKT system the QP at the predicted first node was solved with (``predictor``; None
+        when the active-set steps failed: the feedback then solves with HPIPM).
+    active : ActiveSet, optional
+        That QP's optimal active set (the feedback's first guess).
+    iterations : int
+        Active sets tried, plus HPIPM iterations when the first guess came from HPIPM.
     """
 
     w: np.ndarray
     current: np.ndarray
     data: dict
     time: float
+    factor: KKTFactor | None = None
+    active: ActiveSet | None = None
+    iterations: int = 0
 
 
 class RealTimeIteration:
@@ -113,17 +142,23 @@ class RealTimeIteration:
         Largest dynamics gap (nonlinear, at the new iterate; m, rad, m/s, scaled actuator units) of a
         step that counts as a success: a converged QP whose linearisation was poor is refused rather
         than flown.
+    predictor : bool
+        Prepare the active set's factorisation and answer the feedback by one back-substitution (module
+        docstring); False: the feedback is the plain HPIPM solve.
 
     Attributes
     ----------
     problem : DockingProblem
     max_gap : float
+    predictor : bool
     phase_times : list of tuple of float
         ``(preparation, feedback)`` wall times [s] of every feedback phase run (:meth:`phase_medians`).
+    fallbacks : int
+        Feedbacks that solved with HPIPM although ``predictor`` (active set changed, or none prepared).
     """
 
     def __init__(self, problem: DockingProblem, Q: np.ndarray | None = None, R: np.ndarray | None = None,
-                 max_gap: float = 0.05):
+                 max_gap: float = 0.05, predictor: bool = True):
         if problem.transcription != "shooting":
             raise ValueError("the real-time iteration needs the shooting transcription (collocation states "
                              "would be QP controls without curvature)")
@@ -184,7 +219,12 @@ class RealTimeIteration:
                    "error_on_fail": False, "inf": _QP_INFINITY,
                    "hpipm": {"mode": "speed_abs", "iter_max": _QP_ITERATIONS}}
         self._qp = ca.conic("dock_rti_qp", "hpipm", {"h": hessian.sparsity(), "a": A.sparsity()}, options)
+        self.predictor = predictor
+        self._kkt = BandedKKT(A.sparsity(), np.array(ca.diag(hessian)).ravel(), _QP_INFINITY)
+        self._active: ActiveSet | None = None  # the last feedback's active set: the next preparation's guess
+        self._unrepaired: tuple | None = None  # a fallback's QP and HPIPM's guess of its active set
         self.phase_times: list[tuple[float, float]] = []
+        self.fallbacks = 0
 
     def phase_medians(self) -> dict[str, float]:
         """Median wall times [s] of the phases of the iterations run so far (:attr:`phase_times`).
@@ -192,13 +232,14 @@ class RealTimeIteration:
         Returns
         -------
         dict
-            ``{"preparation": ..., "feedback": ..., "iterations": count}`` (NaN times before the first).
+            ``{"preparation": ..., "feedback": ..., "iterations": count, "fallbacks": count}`` (NaN times
+            before the first).
         """
         times = np.array(self.phase_times).reshape(-1, 2)
         if not times.size:
-            return {"preparation": float("nan"), "feedback": float("nan"), "iterations": 0}
+            return {"preparation": float("nan"), "feedback": float("nan"), "iterations": 0, "fallbacks": 0}
         return {"preparation": float(np.median(times[:, 0])), "feedback": float(np.median(times[:, 1])),
-                "iterations": len(times)}
+                "iterations": len(times), "fallbacks": self.fallbacks}
 
     def prepare(self, w: np.ndarray, reference: np.ndarray, current: np.ndarray) -> PreparedQP:
         """The preparation phase: linearise at ``w`` and assemble the QP, before the measurement.
@@ -222,8 +263,42 @@ class RealTimeIteration:
         # the first node's values are placeholders (its bounds become 0, and are set by the feedback)
         data = self._data(w, reference, w[:self.problem.dyn.nx], w[self.problem.dyn.nx:nX], current, w[nX])
         data = dict(zip(("g", "a", "lba", "uba", "lbx", "ubx"), data, strict=True))
-        data["lbx"], data["ubx"] = np.array(data["lbx"]).ravel(), np.array(data["ubx"]).ravel()
-        return PreparedQP(w=w, current=np.asarray(current, float), data=data, time=time.perf_counter() - start)
+        for key in ("g", "lba", "uba", "lbx", "ubx"):  # numpy once, for HPIPM and the back-substitution alike
+            data[key] = np.array(data[key]).ravel()
+        data["a_nz"] = np.array(data["a"].nonzeros())
+        factor, active, iterations = self._prepared_active_set(data) if self.predictor else (None, None, 0)
+        return PreparedQP(w=w, current=np.asarray(current, float), data=data, time=time.perf_counter() - start,
+                          factor=factor, active=active, iterations=iterations)
+
+    def _prepared_active_set(self, data: dict) -> tuple[KKTFactor | None, ActiveSet | None, int]:
+        """The KKT system of the QP on the feedback's first guess of its active set, factorised.
+
+        The guess is the last feedback's optimal active set: the measurement error of one sample is much
+        like the next one's (a current, a model error), so the measured QP's active set is much like the
+        last one, while the predicted node's (no error) is not (the saturated actuators' bounds of the
+        plan are weakly active: a few centimetres release or catch tens of them). Without one (the first
+        sample), or when it cannot be factorised, the guess is the predicted node's QP's own active set:
+        identified from an HPIPM solve and repaired by active-set steps.
+        """
+        qp = (data["a_nz"], data["g"], data["lba"], data["uba"], data["lbx"], data["ubx"])
+        if self._unrepaired is not None:  # after a fallback: HPIPM's active set made exact on its own QP
+            *last, guess = self._unrepaired
+            result = self._kkt.active_set_solve(*last, guess)
+            self._active, self._unrepaired = (guess if result.solution is None else result.active), None
+        if self._active is not None:
+            active = self._kkt.sanitised(self._active, *qp[2:])
+            factor = self._kkt.factorise(data["a_nz"], active)
+            if factor is not None:
+                return factor, active, 0
+        hpipm = self._qp(h=self._hessian, g=data["g"], a=data["a"], lba=data["lba"], uba=data["uba"],
+                         lbx=data["lbx"], ubx=data["ubx"])
+        spent = int(self._qp.stats().get("iter_count", 0))
+        guess = self._kkt.identified(*(np.array(hpipm[k]).ravel() for k in ("x", "lam_a", "lam_x")), *qp[0:1],
+                                     *qp[2:])
+        result = self._kkt.active_set_solve(*qp, guess)
+        if result.solution is None:
+            return None, None, spent + result.steps
+        return result.factor, result.active, spent + result.steps
 
     def feedback(self, prepared: PreparedQP, x0: np.ndarray, a0: np.ndarray, T: float) -> RTIStep:
         """The feedback phase: insert the measurement into a prepared QP and solve it once (HPIPM).
@@ -250,19 +325,48 @@ class RealTimeIteration:
         fixed = np.concatenate([np.asarray(x0, float), np.asarray(a0, float), [float(T)]]) - w[:first]
         lbx, ubx = prepared.data["lbx"].copy(), prepared.data["ubx"].copy()
         lbx[:first] = ubx[:first] = fixed
-        result = self._qp(h=self._hessian, g=prepared.data["g"], a=prepared.data["a"], lba=prepared.data["lba"],
-                          uba=prepared.data["uba"], lbx=lbx, ubx=ubx)
-        step = np.array(result["x"]).ravel()
-        stats = self._qp.stats()
+        solution = self._predicted(prepared, lbx, ubx) if prepared.factor is not None else None
+        if solution is not None:
+            step, converged, iterations = solution[0].x, True, prepared.iterations + solution[1]
+            status = "tangential predictor" if solution[1] == 1 else f"active-set feedback ({solution[1]} sets)"
+        else:
+            step, converged, status, iterations = self._hpipm_step(prepared, lbx, ubx)
+            iterations += prepared.iterations
+            self.fallbacks += self.predictor
         w_next = w + step
         feedback = time.perf_counter() - start
         self.phase_times.append((prepared.time, feedback))
-        success = bool(stats.get("success")) and np.all(np.isfinite(w_next)) \
+        success = converged and np.all(np.isfinite(w_next)) \
             and float(self._max_gap(w_next, prepared.current)) <= self.max_gap
-        return RTIStep(w=w_next, time=prepared.time + time.perf_counter() - start,
-                       qp_iterations=int(stats.get("iter_count", -1)), success=bool(success),
-                       status=str(stats.get("return_status", "")), step=float(np.max(np.abs(step))),
-                       preparation_time=prepared.time, feedback_time=feedback)
+        return RTIStep(w=w_next, time=prepared.time + time.perf_counter() - start, qp_iterations=iterations,
+                       success=bool(success), status=status, step=float(np.max(np.abs(step))),
+                       preparation_time=prepared.time, feedback_time=feedback, predicted=solution is not None)
+
+    def _predicted(self, prepared: PreparedQP, lbx: np.ndarray, ubx: np.ndarray) -> tuple[KKTSolution, int] | None:
+        """The measured QP solved from the prepared factorisation and active set (back-substitutions and
+        updates only), or None when that is not enough (the active rows changed, or too many bounds)."""
+        data = prepared.data
+        result = self._kkt.active_set_solve(data["a_nz"], data["g"], data["lba"], data["uba"], lbx, ubx,
+                                            prepared.active, factor=prepared.factor, max_factorisations=0,
+                                            max_steps=_FEEDBACK_STEPS, max_updates=_FEEDBACK_UPDATES)
+        if result.solution is None:
+            return None
+        self._active = result.active
+        return result.solution, result.steps
+
+    def _hpipm_step(self, prepared: PreparedQP, lbx: np.ndarray, ubx: np.ndarray) -> tuple[np.ndarray, bool, str, int]:
+        """The plain feedback: one HPIPM solve of the measured QP (step, converged, status, iterations)."""
+        data = prepared.data
+        result = self._qp(h=self._hessian, g=data["g"], a=data["a"], lba=data["lba"], uba=data["uba"], lbx=lbx,
+                          ubx=ubx)
+        stats = self._qp.stats()
+        step = np.array(result["x"]).ravel()
+        if self.predictor:  # the next preparation starts from this QP's active set (made exact there)
+            guess = self._kkt.identified(step, np.array(result["lam_a"]).ravel(), np.array(result["lam_x"]).ravel(),
+                                         data["a_nz"], data["lba"], data["uba"], lbx, ubx)
+            self._active, self._unrepaired = guess, (data["a_nz"], data["g"], data["lba"], data["uba"], lbx, ubx,
+                                                     guess)
+        return step, bool(stats.get("success")), str(stats.get("return_status", "")), int(stats.get("iter_count", -1))
 
     def step(self, w: np.ndarray, reference: np.ndarray, x0: np.ndarray, a0: np.ndarray, current: np.ndarray,
              T: float) -> RTIStep:

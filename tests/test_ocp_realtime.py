@@ -90,7 +90,8 @@ def test_the_real_time_mpc_may_replan_on_a_coarser_grid_than_the_plan(planned):
 
 
 def test_the_preparation_and_feedback_phases_give_the_iterate_of_one_combined_qp(planned):
-    problem, solution, rti = planned
+    problem, solution, _ = planned
+    rti = RealTimeIteration(problem, predictor=False)  # the plain feedback: one HPIPM solve, as the combined QP
     nx = problem.dyn.nx
     prepared = rti.prepare(solution.w, solution.w, solution.current)  # before the measurement
     for dz in (0.05, -0.03):  # one preparation serves any measurement
@@ -108,3 +109,100 @@ def test_the_preparation_and_feedback_phases_give_the_iterate_of_one_combined_qp
     np.testing.assert_array_equal(rti.step(solution.w, solution.w, x0, a0, solution.current, solution.T).w, split.w)
     medians = rti.phase_medians()
     assert medians["iterations"] == len(rti.phase_times) >= 3 and medians["feedback"] > 0
+
+
+def _qp_data(rti, solution, x0, a0):
+    return dict(zip(("g", "a", "lba", "uba", "lbx", "ubx"),
+                    rti._data(solution.w, solution.w, x0, a0, solution.current, solution.T), strict=True))
+
+
+def _assert_kkt(rti, data, dw, tolerance=1e-8):
+    """``dw`` satisfies the QP's optimality conditions: stationarity with multipliers of the right signs on
+    active constraints only (least squares on the active set), feasibility to ``tolerance``."""
+    A, h = np.array(ca.densify(data["a"])), np.array(ca.diag(rti._hessian)).ravel()
+    g, lba, uba, lbx, ubx = (np.array(data[k]).ravel() for k in ("g", "lba", "uba", "lbx", "ubx"))
+    ax = A @ dw
+    assert max(np.max(lba - ax), np.max(ax - uba), np.max(lbx - dw), np.max(dw - ubx)) < tolerance
+    low_a, up_a = np.abs(ax - lba) < 1e-7, np.abs(uba - ax) < 1e-7
+    low_x, up_x = np.abs(dw - lbx) < 1e-7, np.abs(ubx - dw) < 1e-7
+    active_a, active_x = np.flatnonzero(low_a | up_a), np.flatnonzero(low_x | up_x)
+    C = np.hstack([A.T[:, active_a], np.eye(len(dw))[:, active_x]])
+    lam, *_ = np.linalg.lstsq(C, -(h * dw + g), rcond=None)
+    assert np.max(np.abs(C @ lam + h * dw + g)) < 1e-7  # stationary on the active constraints
+    lam_a, lam_x = lam[:len(active_a)], lam[len(active_a):]
+    # CasADi's signs: non-positive at a lower bound, non-negative at an upper (equalities either)
+    for value, low, up in ((lam_a, low_a[active_a], up_a[active_a]), (lam_x, low_x[active_x], up_x[active_x])):
+        assert np.all(value[low & ~up] < 1e-6) and np.all(value[up & ~low] > -1e-6)
+
+
+def test_the_active_set_feedback_is_the_exact_solution_of_the_qp_hpipm_solves(planned):
+    problem, solution, _ = planned
+    rti, plain = RealTimeIteration(problem), RealTimeIteration(problem, predictor=False)
+    predicted = []
+    for dz in (0.05, 0.05, 0.04, -0.03):  # the first sample has no active set to start from; then warm
+        x0, a0 = _offset_start(problem, solution, dz)
+        step = rti.feedback(rti.prepare(solution.w, solution.w, solution.current), x0, a0, solution.T)
+        reference = plain.step(solution.w, solution.w, x0, a0, solution.current, solution.T)
+        data = _qp_data(rti, solution, x0, a0)
+        exact = ca.conic("exact", "qrqp", {"h": rti._hessian.sparsity(), "a": data["a"].sparsity()},
+                         {"print_iter": False, "print_header": False, "print_info": False})(h=rti._hessian, **data)
+        exact = solution.w + np.array(exact["x"]).ravel()
+        # the active-set solution is the QP's solution to the check's 1e-8 (qrqp's, an active-set method
+        # too, with its own tolerances), and HPIPM's to its interior-point tolerance (as in the first test)
+        assert np.max(np.abs(step.w - exact)) < 1e-5 * step.step
+        assert np.max(np.abs(step.w - reference.w)) < 5e-3 * step.step
+        _assert_kkt(rti, data, step.w - solution.w)
+        assert step.success and step.qp_iterations > 0
+        predicted.append(step.predicted)
+    assert predicted[1:] == [True] * 3  # once warm, no HPIPM in the feedback
+    medians = rti.phase_medians()
+    assert medians["fallbacks"] == rti.fallbacks == predicted.count(False)
+
+
+def test_the_feedback_falls_back_to_hpipm_when_the_active_set_changes_too_much(planned, monkeypatch):
+    problem, solution, _ = planned
+    from auvsym.ocp import realtime
+
+    rti, plain = RealTimeIteration(problem), RealTimeIteration(problem, predictor=False)
+    nx = problem.dyn.nx
+    x0, a0 = _offset_start(problem, solution, 0.05)
+    rti.feedback(rti.prepare(solution.w, solution.w, solution.current), x0, a0, solution.T)  # warm up
+    same = rti.feedback(rti.prepare(solution.w, solution.w, solution.current), x0, a0, solution.T)
+    assert same.predicted and same.status == "tangential predictor"  # the same active set: one back-substitution
+    # a measurement the prepared active set does not fit, with the feedback allowed one set only: HPIPM answers
+    monkeypatch.setattr(realtime, "_FEEDBACK_STEPS", 1)
+    before = rti.fallbacks
+    far = solution.X[0, :nx].copy()
+    far[problem.index("z")] -= 0.3
+    prepared = rti.prepare(solution.w, solution.w, solution.current)
+    step = rti.feedback(prepared, far, a0, solution.T)
+    assert not step.predicted and rti.fallbacks == before + 1
+    np.testing.assert_allclose(step.w, plain.step(solution.w, solution.w, far, a0, solution.current, solution.T).w,
+                               rtol=0, atol=1e-12)
+    # and the next preparation starts from the fallback's active set, made exact: the same measurement is
+    # answered without HPIPM again
+    monkeypatch.setattr(realtime, "_FEEDBACK_STEPS", 8)
+    again = rti.feedback(rti.prepare(solution.w, solution.w, solution.current), far, a0, solution.T)
+    assert again.predicted and rti.fallbacks == before + 1
+
+
+def test_bound_updates_of_a_factorisation_give_the_new_active_sets_own_solution(planned):
+    problem, solution, rti = planned
+    x0, a0 = _offset_start(problem, solution, 0.05)
+    data = _qp_data(rti, solution, x0, a0)
+    qp = [np.array(data[k]).ravel() for k in ("g", "lba", "uba", "lbx", "ubx")]
+    a_nz, kkt = np.array(data["a"].nonzeros()), rti._kkt
+    result = kkt.active_set_solve(a_nz, *qp, kkt.sanitised(
+        ocp.active_set.ActiveSet(np.zeros(kkt.m, np.int8), np.zeros(kkt.n, np.int8)), *qp[1:]))
+    assert result.solution is not None and result.solution.optimal
+    active = result.active
+    bound = np.flatnonzero((active.bounds != 0) & (qp[3] < qp[4]))
+    assert bound.size >= 2  # the plan's actuators rest on their limits
+    freed = ocp.active_set.ActiveSet(active.rows, active.bounds.copy())
+    freed.bounds[bound[:2]] = 0
+    # the same set solved from the other's factorisation (two updates) and from its own
+    updated = kkt.solve(result.factor, *qp, active=freed)
+    own = kkt.solve(kkt.factorise(a_nz, freed), *qp)
+    np.testing.assert_allclose(updated.x, own.x, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(updated.lam_x, own.lam_x, rtol=0, atol=1e-7)
+    assert not updated.optimal  # freeing an active bound of the optimum violates it
