@@ -245,7 +245,8 @@ class BandedKKT:
         return KKTFactor(active=active, cholesky=cholesky, a=a, a_nz=a_nz, d=d, mask=mask, bound=bound)
 
     def solve(self, factor: KKTFactor, g: np.ndarray, lba: np.ndarray, uba: np.ndarray, lbx: np.ndarray,
-              ubx: np.ndarray, active: ActiveSet | None = None, tolerance: float = _TOLERANCE) -> KKTSolution | None:
+              ubx: np.ndarray, active: ActiveSet | None = None, tolerance: float = _TOLERANCE,
+              max_changes: int | None = None) -> KKTSolution | None:
         """Solve the equality-constrained QP of an active set with ``factor`` and check it.
 
         ``active`` may differ from the factorised set in its bounds: a variable that changes between bound
@@ -268,6 +269,8 @@ class BandedKKT:
             factorised ones.
         tolerance : float
             Primal feasibility and multiplier sign tolerance of the check [QP units].
+        max_changes : int, optional
+            Most bound changes the repaired set may make (the largest violations first; default all).
 
         Returns
         -------
@@ -297,7 +300,7 @@ class BandedKKT:
         At_nu = a.T @ nu
         x = d * (-g - At_nu) + x_bound
         lam_x = np.where(bound, -(self.h * x + g + At_nu), 0.0)
-        return self._checked(active, a @ x, x, nu, lam_x, lba, uba, lbx, ubx, tolerance)
+        return self._checked(active, a @ x, x, nu, lam_x, lba, uba, lbx, ubx, tolerance, max_changes)
 
     def _columns(self, factor: KKTFactor, changed: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``U = M A[:, changed]`` and ``S^-1 U`` (dense, m x k), the new columns solved in one call."""
@@ -313,27 +316,36 @@ class BandedKKT:
         pairs = [factor.columns[j] for j in changed]
         return np.column_stack([u for u, _ in pairs]), np.column_stack([w for _, w in pairs])
 
-    def _checked(self, active, ax, x, lam_a, lam_x, lba, uba, lbx, ubx, tolerance) -> KKTSolution:
-        """The optimality check and the primal-dual active-set step's repaired guess (``ax = A x``)."""
+    def _checked(self, active, ax, x, lam_a, lam_x, lba, uba, lbx, ubx, tolerance,
+                 max_changes=None) -> KKTSolution:
+        """The optimality check and the primal-dual active-set step's repaired guess (``ax = A x``), its
+        bound changes limited to the ``max_changes`` largest violations (a damped step: the full one
+        overshoots, releasing tens of weakly active bounds that the next step catches again)."""
         rows, bounds = active.rows.copy(), active.bounds.copy()
         free_rows, free_bounds = lba < uba, lbx < ubx  # equalities never leave the active set
         below = free_rows & (rows == 0) & (ax < lba - tolerance)
         above = free_rows & (rows == 0) & (ax > uba + tolerance)
-        under = free_bounds & (bounds == 0) & (x < lbx - tolerance)
-        over = free_bounds & (bounds == 0) & (x > ubx + tolerance)
         # a constraint held at its lower bound pulls with a non-positive multiplier, at its upper with a
         # non-negative one: the wrong sign says the optimum lies inside
         release_rows = free_rows & (((rows < 0) & (lam_a > tolerance)) | ((rows > 0) & (lam_a < -tolerance)))
-        release_bounds = free_bounds & (((bounds < 0) & (lam_x > tolerance)) | ((bounds > 0) & (lam_x < -tolerance)))
-        optimal = not (below.any() or above.any() or under.any() or over.any() or release_rows.any()
-                       or release_bounds.any())
+        # the bounds' violations [QP units] and wrong-signed multipliers, positive where a change is due
+        score = np.where(free_bounds & (bounds == 0), np.maximum(lbx - x, x - ubx),
+                         np.where(free_bounds & (bounds < 0), lam_x, np.where(free_bounds & (bounds > 0), -lam_x, 0.0)))
+        due = score > tolerance
+        optimal = not (below.any() or above.any() or release_rows.any() or due.any())
+        if max_changes is not None and np.count_nonzero(due) > max_changes:
+            due[:] = False
+            due[np.argpartition(-score, max_changes)[:max_changes]] = True
         rows[below], rows[above], rows[release_rows] = -1, 1, 0
-        bounds[under], bounds[over], bounds[release_bounds] = -1, 1, 0
+        bounds[due & (bounds != 0)] = 0
+        bounds[due & (bounds == 0) & (x < lbx)] = -1
+        bounds[due & (bounds == 0) & (x > ubx)] = 1
         return KKTSolution(x=x, lam_a=lam_a, lam_x=lam_x, optimal=optimal, repaired=ActiveSet(rows, bounds))
 
     def active_set_solve(self, a_nz: np.ndarray, g: np.ndarray, lba: np.ndarray, uba: np.ndarray,
                          lbx: np.ndarray, ubx: np.ndarray, guess: ActiveSet, factor: KKTFactor | None = None,
-                         max_factorisations: int = 3, max_steps: int = 10, max_updates: int = 60) -> ActiveSetResult:
+                         max_factorisations: int = 3, max_steps: int = 10, max_updates: int = 60,
+                         max_changes: int | None = None) -> ActiveSetResult:
         """Solve the QP by primal-dual active-set steps from ``guess``: solve, repair, repeat.
 
         Each step solves on the repaired set with the factorisation at hand, its changed bounds added by
@@ -356,6 +368,8 @@ class BandedKKT:
             Active sets tried before giving up.
         max_updates : int
             Changed bounds handled by updates before refactorising.
+        max_changes : int, optional
+            Most bound changes per step (damped steps, :meth:`solve`; default all).
 
         Returns
         -------
@@ -372,7 +386,7 @@ class BandedKKT:
                 factor, factorisations = self.factorise(a_nz, active), factorisations + 1
                 if factor is None:
                     return ActiveSetResult(None, active, None, factorisations, step)
-            solution = self.solve(factor, g, lba, uba, lbx, ubx, active)
+            solution = self.solve(factor, g, lba, uba, lbx, ubx, active, max_changes=max_changes)
             if solution is None:
                 return ActiveSetResult(factor, active, None, factorisations, step)
             if solution.optimal:

@@ -141,8 +141,8 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Truth | None = N
         shifted, grid = resampled(replanning, plan, steps * h), replanning
         nx = problem.dyn.nx
         # the preparation (linearisation, QP data), then the feedback (the measurement, one QP solve)
-        step = (rti.feedback(rti.prepare(shifted.w, shifted.w, current), X[:nx], X[nx:], shifted.T) if real_time
-                else None)
+        step = (rti.feedback(rti.prepare(shifted.w, shifted.w, current, shift=steps * h), X[:nx], X[nx:], shifted.T)
+                if real_time else None)
         if step is not None and step.success:
             plan = _plan(replanning, shifted, step.w, step.time, step.qp_iterations)
             spent = step.qp_iterations

@@ -52,8 +52,10 @@ _QP_INFINITY = 1e4  # HPIPM sees bounds as numbers: +-1e4 on a step is unbounded
 _TERMINAL_WEIGHT = 10.0  # Qf = 10 Q, as the TVLQR
 _QP_ITERATIONS = 50  # HPIPM stops at 15 by default; the re-plans of the D3 problems take 9-25
 _PREPARATION_FACTORISATIONS = 2  # the preparation's budget for repairing the previous active set
-_FEEDBACK_STEPS = 8  # active sets the feedback may try (updates of the prepared factorisation only)
+_FEEDBACK_STEPS = 8  # active sets the feedback may try (mostly updates of the prepared factorisation)
 _FEEDBACK_UPDATES = 60  # bounds whose status the feedback may change (one back-substitution each)
+_FEEDBACK_FACTORISATIONS = 1  # a change of the active rows (a funnel wall caught or left) refactorises
+_FEEDBACK_CHANGES = 12  # bound changes per feedback step (damped: the full steps overshoot, see active_set)
 
 
 @dataclass(frozen=True)
@@ -106,8 +108,9 @@ class PreparedQP:
     current : numpy.ndarray, shape (nc,)
         The current [m/s] it was linearised in.
     data : dict
-        HPIPM's ``a`` (casadi.DM) and ``g``, ``lba``, ``uba`` and the variable bounds ``lbx``, ``ubx``
-        (numpy, the first node's placeholders set by the feedback), ``a_nz`` the nonzeros of ``a``.
+        HPIPM's ``a`` (casadi.DM; None until a fallback needs it with ``predictor``) and ``g``, ``lba``,
+        ``uba`` and the variable bounds ``lbx``, ``ubx`` (numpy, the first node's placeholders set by the
+        feedback), ``a_nz`` the nonzeros of ``a``.
     time : float
         Wall time of the preparation [s].
     factor : KKTFactor, optional
@@ -210,6 +213,7 @@ class RealTimeIteration:
         ubx = ca.vertcat(fixed, ubx[nX + 1:]) - w
         # (HPIPM crashes when called inside an MX Function here, so the QP data and the QP are two calls)
         self._hessian = hessian
+        self._a_sparsity = A.sparsity()
         self._data = ca.Function("dock_rti_qp_data", [w, w_ref, x0, a0, c, T],
                                  [ca.mtimes(hessian, w - w_ref), A, ca.vertcat(*low), ca.vertcat(*high), lbx, ubx],
                                  ["w", "w_ref", "x0", "a0", "c", "T"], ["g", "a", "lba", "uba", "lbx", "ubx"])
@@ -219,7 +223,12 @@ class RealTimeIteration:
                    "error_on_fail": False, "inf": _QP_INFINITY,
                    "hpipm": {"mode": "speed_abs", "iter_max": _QP_ITERATIONS}}
         self._qp = ca.conic("dock_rti_qp", "hpipm", {"h": hessian.sparsity(), "a": A.sparsity()}, options)
+        # the path rows of stages 1..N-1 (gap rows first in each stage), to shift an active set along the plan
+        starts = np.cumsum([0] + [gap + n for n in ng[:-1]])
+        self._path_rows = np.array([starts[k] + gap + np.arange(ng[k]) for k in range(1, N)])
+        self._last_T = None  # the remaining time [s] of the last feedback's QP
         self.predictor = predictor
+        self._data_buffer = self._data.buffer()  # numpy in and out, no conversions (the active-set path)
         self._kkt = BandedKKT(A.sparsity(), np.array(ca.diag(hessian)).ravel(), _QP_INFINITY)
         self._active: ActiveSet | None = None  # the last feedback's active set: the next preparation's guess
         self._unrepaired: tuple | None = None  # a fallback's QP and HPIPM's guess of its active set
@@ -241,7 +250,7 @@ class RealTimeIteration:
         return {"preparation": float(np.median(times[:, 0])), "feedback": float(np.median(times[:, 1])),
                 "iterations": len(times), "fallbacks": self.fallbacks}
 
-    def prepare(self, w: np.ndarray, reference: np.ndarray, current: np.ndarray) -> PreparedQP:
+    def prepare(self, w: np.ndarray, reference: np.ndarray, current: np.ndarray, shift: float = 0.0) -> PreparedQP:
         """The preparation phase: linearise at ``w`` and assemble the QP, before the measurement.
 
         Parameters
@@ -252,6 +261,9 @@ class RealTimeIteration:
             The plan to track, shifted to the present (often the same as ``w``).
         current : numpy.ndarray, shape (nc,)
             Ocean current [m/s] (NED) to linearise in (the latest estimate).
+        shift : float
+            Time [s] the plan was shifted by since the last feedback (``predictor``: its active set, the
+            guess, is shifted along, node by node in time).
 
         Returns
         -------
@@ -261,14 +273,59 @@ class RealTimeIteration:
         w = np.asarray(w, float)
         nX = self.problem.layout.nX
         # the first node's values are placeholders (its bounds become 0, and are set by the feedback)
-        data = self._data(w, reference, w[:self.problem.dyn.nx], w[self.problem.dyn.nx:nX], current, w[nX])
-        data = dict(zip(("g", "a", "lba", "uba", "lbx", "ubx"), data, strict=True))
-        for key in ("g", "lba", "uba", "lbx", "ubx"):  # numpy once, for HPIPM and the back-substitution alike
-            data[key] = np.array(data[key]).ravel()
-        data["a_nz"] = np.array(data["a"].nonzeros())
+        inputs = (w, reference, w[:self.problem.dyn.nx], w[self.problem.dyn.nx:nX], current, w[nX])
+        data = self._buffered_data(inputs) if self.predictor else self._converted_data(inputs)
+        if self.predictor and self._unrepaired is not None:  # after a fallback: HPIPM's active set made exact
+            *last, guess = self._unrepaired                      # on its own QP
+            result = self._kkt.active_set_solve(*last, guess)
+            self._active, self._unrepaired = (guess if result.solution is None else result.active), None
+        if self.predictor and self._active is not None:
+            self._active = self._shifted(self._active, shift, self._last_T, float(w[nX]))
         factor, active, iterations = self._prepared_active_set(data) if self.predictor else (None, None, 0)
         return PreparedQP(w=w, current=np.asarray(current, float), data=data, time=time.perf_counter() - start,
                           factor=factor, active=active, iterations=iterations)
+
+    def _converted_data(self, inputs: tuple) -> dict:
+        """The QP data by a plain call: ``a`` a casadi.DM (for HPIPM), the vectors numpy."""
+        data = dict(zip(self._data.name_out(), self._data(*inputs), strict=True))
+        for key in ("g", "lba", "uba", "lbx", "ubx"):
+            data[key] = np.array(data[key]).ravel()
+        data["a_nz"] = np.array(data["a"].nonzeros())
+        return data
+
+    def _buffered_data(self, inputs: tuple) -> dict:
+        """The QP data by a buffer evaluation: numpy arrays in and out (``a`` as its nonzeros, ``a_nz``; the
+        casadi.DM HPIPM needs is made only when a fallback asks, :meth:`_hpipm_a`), which saves the ~2 ms
+        of converting them."""
+        buffer, evaluate = self._data_buffer
+        arrays = [np.ascontiguousarray(np.atleast_1d(np.asarray(x, float)).ravel()) for x in inputs]
+        data = {name: np.empty(self._data.nnz_out(i)) for i, name in enumerate(self._data.name_out())}
+        for i, x in enumerate(arrays):
+            buffer.set_arg(i, memoryview(x))
+        for i, name in enumerate(self._data.name_out()):
+            buffer.set_res(i, memoryview(data[name]))
+        evaluate()
+        data["a_nz"], data["a"] = data["a"], None
+        return data
+
+    def _hpipm_a(self, data: dict) -> ca.DM:
+        """HPIPM's ``a`` of the QP data (built from the nonzeros once if the buffer evaluation left it out)."""
+        if data["a"] is None:
+            data["a"] = ca.DM(self._a_sparsity, data["a_nz"])
+        return data["a"]
+
+    def _shifted(self, active: ActiveSet, shift: float, T_old: float, T_new: float) -> ActiveSet:
+        """``active`` moved along the plan: node k of the new grid (at ``shift + k T_new / N`` s on the old
+        plan's clock) takes the statuses of the old node nearest in time; the terminal node keeps its own."""
+        if shift == 0.0 and T_old == T_new:
+            return active
+        N, S = self.problem.N, self.problem.layout.stage
+        k = np.arange(N)
+        old = np.clip(np.rint((shift + k * T_new / N) * N / T_old), 0, N - 1).astype(int)
+        rows, bounds = active.rows.copy(), active.bounds.copy()
+        bounds[:N * S] = active.bounds[:N * S].reshape(N, S)[old].ravel()
+        rows[self._path_rows] = active.rows[self._path_rows[np.maximum(old[1:], 1) - 1]]
+        return ActiveSet(rows, bounds)
 
     def _prepared_active_set(self, data: dict) -> tuple[KKTFactor | None, ActiveSet | None, int]:
         """The KKT system of the QP on the feedback's first guess of its active set, factorised.
@@ -281,16 +338,12 @@ class RealTimeIteration:
         identified from an HPIPM solve and repaired by active-set steps.
         """
         qp = (data["a_nz"], data["g"], data["lba"], data["uba"], data["lbx"], data["ubx"])
-        if self._unrepaired is not None:  # after a fallback: HPIPM's active set made exact on its own QP
-            *last, guess = self._unrepaired
-            result = self._kkt.active_set_solve(*last, guess)
-            self._active, self._unrepaired = (guess if result.solution is None else result.active), None
         if self._active is not None:
             active = self._kkt.sanitised(self._active, *qp[2:])
             factor = self._kkt.factorise(data["a_nz"], active)
             if factor is not None:
                 return factor, active, 0
-        hpipm = self._qp(h=self._hessian, g=data["g"], a=data["a"], lba=data["lba"], uba=data["uba"],
+        hpipm = self._qp(h=self._hessian, g=data["g"], a=self._hpipm_a(data), lba=data["lba"], uba=data["uba"],
                          lbx=data["lbx"], ubx=data["ubx"])
         spent = int(self._qp.stats().get("iter_count", 0))
         guess = self._kkt.identified(*(np.array(hpipm[k]).ravel() for k in ("x", "lam_a", "lam_x")), *qp[0:1],
@@ -335,6 +388,7 @@ class RealTimeIteration:
             self.fallbacks += self.predictor
         w_next = w + step
         feedback = time.perf_counter() - start
+        self._last_T = float(w[first - 1])
         self.phase_times.append((prepared.time, feedback))
         success = converged and np.all(np.isfinite(w_next)) \
             and float(self._max_gap(w_next, prepared.current)) <= self.max_gap
@@ -343,12 +397,13 @@ class RealTimeIteration:
                        preparation_time=prepared.time, feedback_time=feedback, predicted=solution is not None)
 
     def _predicted(self, prepared: PreparedQP, lbx: np.ndarray, ubx: np.ndarray) -> tuple[KKTSolution, int] | None:
-        """The measured QP solved from the prepared factorisation and active set (back-substitutions and
-        updates only), or None when that is not enough (the active rows changed, or too many bounds)."""
+        """The measured QP solved from the prepared factorisation and active set (back-substitutions, bound
+        updates, one refactorisation if the active rows change), or None when that is not enough."""
         data = prepared.data
         result = self._kkt.active_set_solve(data["a_nz"], data["g"], data["lba"], data["uba"], lbx, ubx,
-                                            prepared.active, factor=prepared.factor, max_factorisations=0,
-                                            max_steps=_FEEDBACK_STEPS, max_updates=_FEEDBACK_UPDATES)
+                                            prepared.active, factor=prepared.factor,
+                                            max_factorisations=_FEEDBACK_FACTORISATIONS, max_steps=_FEEDBACK_STEPS,
+                                            max_updates=_FEEDBACK_UPDATES, max_changes=_FEEDBACK_CHANGES)
         if result.solution is None:
             return None
         self._active = result.active
@@ -357,8 +412,8 @@ class RealTimeIteration:
     def _hpipm_step(self, prepared: PreparedQP, lbx: np.ndarray, ubx: np.ndarray) -> tuple[np.ndarray, bool, str, int]:
         """The plain feedback: one HPIPM solve of the measured QP (step, converged, status, iterations)."""
         data = prepared.data
-        result = self._qp(h=self._hessian, g=data["g"], a=data["a"], lba=data["lba"], uba=data["uba"], lbx=lbx,
-                          ubx=ubx)
+        result = self._qp(h=self._hessian, g=data["g"], a=self._hpipm_a(data), lba=data["lba"], uba=data["uba"],
+                          lbx=lbx, ubx=ubx)
         stats = self._qp.stats()
         step = np.array(result["x"]).ravel()
         if self.predictor:  # the next preparation starts from this QP's active set (made exact there)
