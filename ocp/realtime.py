@@ -21,15 +21,20 @@ measured state, the present actuators and the remaining time, which enter the QP
 the first node, and solve the QP once), the only delay between a measurement and the new controls.
 :meth:`RealTimeIteration.step` runs both, one after the other: the same iterates as one combined QP.
 
-With ``predictor`` (the default) the preparation also solves the QP at the *predicted* first node (the
-shifted iterate's own) on an active set: the previous sample's, repaired by primal-dual active-set steps
-(:mod:`auvsym.ocp.active_set`, one banded Cholesky factorisation each), and keeps its factorisation. The
-feedback is then one back-substitution for the measured node (the measurement enters the QP only through
-the bounds of the fixed first node, so the solution is affine in it while the active set holds): the
-tangential predictor of Diehl's initial-value embedding, and the QP's exact solution when its check passes
-(no inactive constraint violated, no active multiplier of the wrong sign). When it does not (the
-measurement changed the active set), or the preparation found no active set, the feedback falls back to
-the plain HPIPM solve (counted in :attr:`RealTimeIteration.fallbacks`).
+With ``predictor`` (the default) the feedback is not an interior-point solve but the exact solution of the
+same QP on its active set (:mod:`auvsym.ocp.active_set`): the preparation factorises the QP's KKT system
+(one banded Cholesky) on the last feedback's active set, shifted along the plan, and repairs it by
+active-set steps for the measurement it expects (the predicted first node off by the last measurement's
+offset: a current or a model error persists from sample to sample). The measurement enters the QP only
+through the bounds of the fixed first node, so while the active set holds the solution is affine in it and
+the feedback is one back-substitution: the tangential predictor of Diehl's initial-value embedding. Its
+check (no inactive constraint violated, no active multiplier of the wrong sign) decides; when it fails the
+feedback takes damped active-set steps on the same factorisation (bound changes added by Woodbury
+updates, one refactorisation if the active rows change), and when those do not settle within their
+budget it falls back to the plain HPIPM solve (counted in :attr:`RealTimeIteration.fallbacks`). Why the
+guess is the last *measured* QP's active set and not the predicted node's own: the plan's actuators rest
+on their limits over most of the horizon, weakly active, and a few centimetres of measurement error
+release or catch tens of those bounds, while consecutive measurements err alike.
 """
 
 from __future__ import annotations
@@ -227,6 +232,7 @@ class RealTimeIteration:
         starts = np.cumsum([0] + [gap + n for n in ng[:-1]])
         self._path_rows = np.array([starts[k] + gap + np.arange(ng[k]) for k in range(1, N)])
         self._last_T = None  # the remaining time [s] of the last feedback's QP
+        self._last_offset = None  # the last measurement's offset from its predicted first node (QP units)
         self.predictor = predictor
         self._data_buffer = self._data.buffer()  # numpy in and out, no conversions (the active-set path)
         self._kkt = BandedKKT(A.sparsity(), np.array(ca.diag(hessian)).ravel(), _QP_INFINITY)
@@ -327,6 +333,20 @@ class RealTimeIteration:
         rows[self._path_rows] = active.rows[self._path_rows[np.maximum(old[1:], 1) - 1]]
         return ActiveSet(rows, bounds)
 
+    def _expected(self, data: dict, factor: KKTFactor, active: ActiveSet) -> tuple[KKTFactor, ActiveSet, int]:
+        """The active set repaired, before the measurement, for the measurement expected: the predicted node
+        off by the last measurement's offset (a current or a model error persists from one sample to the
+        next), so that the feedback is most often the one back-substitution of a set that holds."""
+        first = self.problem.layout.nX + 1
+        lbx, ubx = data["lbx"].copy(), data["ubx"].copy()
+        lbx[:first] = ubx[:first] = self._last_offset
+        result = self._kkt.active_set_solve(data["a_nz"], data["g"], data["lba"], data["uba"], lbx, ubx, active,
+                                            factor=factor, max_factorisations=_PREPARATION_FACTORISATIONS,
+                                            max_steps=_FEEDBACK_STEPS, max_changes=_FEEDBACK_CHANGES)
+        if result.solution is None:
+            return factor, active, 0
+        return result.factor, result.active, result.steps
+
     def _prepared_active_set(self, data: dict) -> tuple[KKTFactor | None, ActiveSet | None, int]:
         """The KKT system of the QP on the feedback's first guess of its active set, factorised.
 
@@ -342,7 +362,7 @@ class RealTimeIteration:
             active = self._kkt.sanitised(self._active, *qp[2:])
             factor = self._kkt.factorise(data["a_nz"], active)
             if factor is not None:
-                return factor, active, 0
+                return self._expected(data, factor, active)
         hpipm = self._qp(h=self._hessian, g=data["g"], a=self._hpipm_a(data), lba=data["lba"], uba=data["uba"],
                          lbx=data["lbx"], ubx=data["ubx"])
         spent = int(self._qp.stats().get("iter_count", 0))
@@ -388,7 +408,7 @@ class RealTimeIteration:
             self.fallbacks += self.predictor
         w_next = w + step
         feedback = time.perf_counter() - start
-        self._last_T = float(w[first - 1])
+        self._last_T, self._last_offset = float(w[first - 1]), fixed
         self.phase_times.append((prepared.time, feedback))
         success = converged and np.all(np.isfinite(w_next)) \
             and float(self._max_gap(w_next, prepared.current)) <= self.max_gap
