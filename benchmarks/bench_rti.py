@@ -1,7 +1,9 @@
 """Issue 19's real-time iteration at N = 100: the active-set feedback against the plain HPIPM feedback, paired.
 
-Both schemes (:class:`auvsym.ocp.realtime.RealTimeIteration` with ``predictor`` True and False) take the
-same samples in the same run, interleaved sample by sample so that the machine's load falls on both alike:
+Three schemes (:class:`auvsym.ocp.realtime.RealTimeIteration`: ``predictor=False``, the plain HPIPM feedback;
+``predictor=True, expect=False``, the active-set feedback from the shifted last active set; and the default,
+``expect=True``, its active set repaired in the preparation for the expected measurement) take the
+same samples in the same run, interleaved sample by sample so that the machine's load falls on all alike:
 one iteration per sample from the shifted optimum of D1 and D2 (N = 100), the measurement 5 cm / 0.5 deg
 off, ``SAMPLES`` samples (default 20) repeated ``REPEATS`` times (default 3) from a fresh scheme. Printed:
 the medians of the preparation, the feedback and their sum (the whole iteration), the QP iterations (HPIPM's,
@@ -57,42 +59,49 @@ def measurements(problem, plan):
         yield shifted, x0
 
 
+SCHEMES = {"plain HPIPM feedback": dict(predictor=False),
+           "active-set, shifted set": dict(predictor=True, expect=False),
+           "active-set, expected": dict(predictor=True, expect=True)}
+
+
 def paired(problem, plan):
-    """Both schemes over the samples, interleaved; per scheme the rows (preparation, feedback, QP
-    iterations, answered without HPIPM) and the largest difference of their iterates."""
+    """The schemes over the samples, interleaved; per scheme the rows (preparation, feedback, QP iterations,
+    answered without HPIPM) and the largest difference of the active-set iterates to the plain ones (relative
+    to the step)."""
     nx = problem.dyn.nx
-    rows = {False: [], True: []}
+    rows = {label: [] for label in SCHEMES}
     difference = 0.0
     for _ in range(REPEATS):
-        schemes = {predictor: RealTimeIteration(problem, predictor=predictor) for predictor in (False, True)}
+        schemes = {label: RealTimeIteration(problem, **options) for label, options in SCHEMES.items()}
         for shifted, x0 in measurements(problem, plan):
             steps = {}
-            for predictor, rti in schemes.items():
-                prepared = rti.prepare(shifted.w, shifted.w, plan.current)
+            for label, rti in schemes.items():
+                prepared = rti.prepare(shifted.w, shifted.w, plan.current, shift=0.05)
                 step = rti.feedback(prepared, x0, shifted.X[0, nx:], shifted.T)
-                rows[predictor].append((step.preparation_time, step.feedback_time, step.qp_iterations,
-                                        step.predicted))
-                steps[predictor] = step
-            difference = max(difference, float(np.max(np.abs(steps[True].w - steps[False].w))) / steps[False].step)
+                rows[label].append((step.preparation_time, step.feedback_time, step.qp_iterations, step.predicted))
+                steps[label] = step
+            plain = steps["plain HPIPM feedback"]
+            difference = max(difference, *(float(np.max(np.abs(s.w - plain.w))) / plain.step for s in steps.values()))
     return {k: np.array(v, float) for k, v in rows.items()}, difference
 
 
-def report(name, rows, difference):
+def report(rows, difference):
     """Print the medians, the ratios plain / active-set and the fallbacks."""
-    medians = {}
-    for predictor, r in rows.items():
-        medians[predictor] = (np.median(r[:, 0]), np.median(r[:, 1]), np.median(r[:, 0] + r[:, 1]), np.median(r[:, 2]))
-    for predictor, label in ((False, "plain HPIPM feedback"), (True, "active-set feedback")):
-        prep, feedback, whole, its = medians[predictor]
-        answered = int(rows[predictor][:, 3].sum())
-        extra = (f"; {answered}/{len(rows[True])} feedbacks without HPIPM, {len(rows[True]) - answered} "
-                 f"HPIPM fallbacks (the first sample of each repeat has no active set), feedback p90 "
-                 f"{np.percentile(rows[True][:, 1], 90) * 1e3:.2f} ms" if predictor else "")
-        print(f"    {label:22s} preparation {prep * 1e3:6.2f} ms, feedback {feedback * 1e3:6.2f} ms, whole "
-              f"iteration {whole * 1e3:6.2f} ms, QP iterations {its:4.0f}{extra}")
-    ratio = [medians[False][i] / medians[True][i] for i in range(3)]
-    print(f"    plain / active-set: preparation {ratio[0]:.2f}x, feedback {ratio[1]:.1f}x, whole iteration "
-          f"{ratio[2]:.2f}x; largest iterate difference {difference:.1e} of the step (HPIPM's tolerance)")
+    medians = {label: (np.median(r[:, 0]), np.median(r[:, 1]), np.median(r[:, 0] + r[:, 1]), np.median(r[:, 2]))
+               for label, r in rows.items()}
+    plain = medians["plain HPIPM feedback"]
+    for label, r in rows.items():
+        prep, feedback, whole, its = medians[label]
+        print(f"    {label:24s} preparation {prep * 1e3:6.2f} ms, feedback {feedback * 1e3:6.2f} ms (p90 "
+              f"{np.percentile(r[:, 1], 90) * 1e3:5.1f}), whole iteration {whole * 1e3:6.2f} ms, QP iterations "
+              f"{its:3.0f}")
+        if label != "plain HPIPM feedback":
+            answered = int(r[:, 3].sum())
+            print(f"    {'':24s} {answered}/{len(r)} feedbacks without HPIPM, {len(r) - answered} HPIPM fallbacks "
+                  f"(the first sample of each repeat has no active set); plain / this: preparation "
+                  f"{plain[0] / prep:.2f}x, feedback {plain[1] / feedback:.1f}x, whole iteration "
+                  f"{plain[2] / whole:.2f}x")
+    print(f"    largest iterate difference to the plain feedback {difference:.1e} of the step (HPIPM's tolerance)")
 
 
 def main(selected):
@@ -104,7 +113,7 @@ def main(selected):
         problem = library._problem(scenario)  # the problem (and compiled derivatives) the library path uses
         plan = ocp.Solver(problem, "ipopt").solve(autopilot_guess(problem), check=False)
         print(f"{name} (N = {problem.N}), {_load()}")
-        report(name, *paired(problem, plan))
+        report(*paired(problem, plan))
     print(f"bench_rti end: {_load()}")
 
 

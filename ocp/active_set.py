@@ -36,9 +36,13 @@ import scipy.sparse as sp
 
 __all__ = ["ActiveSet", "ActiveSetResult", "BandedKKT", "KKTFactor", "KKTSolution"]
 
-#: primal feasibility [QP units: m, rad, m/s, scaled actuator units] and multiplier sign tolerance of the
-#: checks: far below HPIPM's own (speed_abs), far above the back-substitution's rounding
+#: primal feasibility tolerance of the checks [QP units: m, rad, m/s, scaled actuator units]: far below
+#: HPIPM's own (speed_abs), far above the back-substitution's rounding
 _TOLERANCE = 1e-8
+#: how wrong a multiplier's sign may be [cost units per QP unit] before its constraint is released: the
+#: terminal and funnel rows the plan rests on are degenerate (multiplier and slack both ~0), and at the
+#: primal tolerance the steps release and catch them again without end
+_DUAL_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -327,10 +331,12 @@ class BandedKKT:
         above = free_rows & (rows == 0) & (ax > uba + tolerance)
         # a constraint held at its lower bound pulls with a non-positive multiplier, at its upper with a
         # non-negative one: the wrong sign says the optimum lies inside
-        release_rows = free_rows & (((rows < 0) & (lam_a > tolerance)) | ((rows > 0) & (lam_a < -tolerance)))
+        dual = max(tolerance, _DUAL_TOLERANCE)
+        release_rows = free_rows & (((rows < 0) & (lam_a > dual)) | ((rows > 0) & (lam_a < -dual)))
         # the bounds' violations [QP units] and wrong-signed multipliers, positive where a change is due
         score = np.where(free_bounds & (bounds == 0), np.maximum(lbx - x, x - ubx),
-                         np.where(free_bounds & (bounds < 0), lam_x, np.where(free_bounds & (bounds > 0), -lam_x, 0.0)))
+                         np.where(free_bounds & (bounds < 0), lam_x - dual + tolerance,
+                                  np.where(free_bounds & (bounds > 0), -lam_x - dual + tolerance, 0.0)))
         due = score > tolerance
         optimal = not (below.any() or above.any() or release_rows.any() or due.any())
         if max_changes is not None and np.count_nonzero(due) > max_changes:

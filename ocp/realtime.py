@@ -153,12 +153,15 @@ class RealTimeIteration:
     predictor : bool
         Prepare the active set's factorisation and answer the feedback by one back-substitution (module
         docstring); False: the feedback is the plain HPIPM solve.
+    expect : bool
+        With ``predictor``, repair the prepared active set for the expected measurement (module docstring):
+        a faster feedback for a slower preparation; False: the feedback starts from the shifted last set.
 
     Attributes
     ----------
     problem : DockingProblem
     max_gap : float
-    predictor : bool
+    predictor, expect : bool
     phase_times : list of tuple of float
         ``(preparation, feedback)`` wall times [s] of every feedback phase run (:meth:`phase_medians`).
     fallbacks : int
@@ -166,7 +169,7 @@ class RealTimeIteration:
     """
 
     def __init__(self, problem: DockingProblem, Q: np.ndarray | None = None, R: np.ndarray | None = None,
-                 max_gap: float = 0.05, predictor: bool = True):
+                 max_gap: float = 0.05, predictor: bool = True, expect: bool = True):
         if problem.transcription != "shooting":
             raise ValueError("the real-time iteration needs the shooting transcription (collocation states "
                              "would be QP controls without curvature)")
@@ -233,7 +236,7 @@ class RealTimeIteration:
         self._path_rows = np.array([starts[k] + gap + np.arange(ng[k]) for k in range(1, N)])
         self._last_T = None  # the remaining time [s] of the last feedback's QP
         self._last_offset = None  # the last measurement's offset from its predicted first node (QP units)
-        self.predictor = predictor
+        self.predictor, self.expect = predictor, expect
         self._data_buffer = self._data.buffer()  # numpy in and out, no conversions (the active-set path)
         self._kkt = BandedKKT(A.sparsity(), np.array(ca.diag(hessian)).ravel(), _QP_INFINITY)
         self._active: ActiveSet | None = None  # the last feedback's active set: the next preparation's guess
@@ -362,7 +365,7 @@ class RealTimeIteration:
             active = self._kkt.sanitised(self._active, *qp[2:])
             factor = self._kkt.factorise(data["a_nz"], active)
             if factor is not None:
-                return self._expected(data, factor, active)
+                return self._expected(data, factor, active) if self.expect else (factor, active, 0)
         hpipm = self._qp(h=self._hessian, g=data["g"], a=self._hpipm_a(data), lba=data["lba"], uba=data["uba"],
                          lbx=data["lbx"], ubx=data["ubx"])
         spent = int(self._qp.stats().get("iter_count", 0))
