@@ -56,6 +56,7 @@ _REGULARISATION = 1e-6  # on the final-time entries, which carry no weight (T is
 _QP_INFINITY = 1e4  # HPIPM sees bounds as numbers: +-1e4 on a step is unbounded here, and keeps it well scaled
 _TERMINAL_WEIGHT = 10.0  # Qf = 10 Q, as the TVLQR
 _QP_ITERATIONS = 50  # HPIPM stops at 15 by default; the re-plans of the D3 problems take 9-25
+_REPAIR_FACTORISATIONS = 10  # to make HPIPM's active set exact (first sample, after a fallback: rare)
 _PREPARATION_FACTORISATIONS = 2  # the preparation's budget for repairing the previous active set
 _FEEDBACK_STEPS = 8  # active sets the feedback may try (mostly updates of the prepared factorisation)
 _FEEDBACK_UPDATES = 60  # bounds whose status the feedback may change (one back-substitution each)
@@ -286,7 +287,8 @@ class RealTimeIteration:
         data = self._buffered_data(inputs) if self.predictor else self._converted_data(inputs)
         if self.predictor and self._unrepaired is not None:  # after a fallback: HPIPM's active set made exact
             *last, guess = self._unrepaired                      # on its own QP
-            result = self._kkt.active_set_solve(*last, guess)
+            result = self._kkt.active_set_solve(*last, guess, max_factorisations=_REPAIR_FACTORISATIONS,
+                                                max_steps=_REPAIR_FACTORISATIONS)
             self._active, self._unrepaired = (guess if result.solution is None else result.active), None
         if self.predictor and self._active is not None:
             self._active = self._shifted(self._active, shift, self._last_T, float(w[nX]))
@@ -371,7 +373,8 @@ class RealTimeIteration:
         spent = int(self._qp.stats().get("iter_count", 0))
         guess = self._kkt.identified(*(np.array(hpipm[k]).ravel() for k in ("x", "lam_a", "lam_x")), *qp[0:1],
                                      *qp[2:])
-        result = self._kkt.active_set_solve(*qp, guess)
+        result = self._kkt.active_set_solve(*qp, guess, max_factorisations=_REPAIR_FACTORISATIONS,
+                                            max_steps=_REPAIR_FACTORISATIONS)
         if result.solution is None:
             return None, None, spent + result.steps
         return result.factor, result.active, spent + result.steps
