@@ -16,7 +16,8 @@ iterations, default none) and writes ``dock_study_bench.csv`` and its capture
 map. "S10" runs the ten perturbed scenarios of ``benchmarks/dock_scenarios`` (issue 20) through ``auvsym
 dock`` and prints each one's verdict, clearance and wall time against its solver guard. "I19" prints issue 19's
 figures in one run: D1/D2 at N = 100 cold (IPOPT, FATROP), warm, from a plan library (ocp.library; two new
-starts not in it, each against its own cold IPOPT solve), the RTI's preparation and feedback medians, every
+starts not in it, each against its own cold IPOPT solve), the RTI's preparation and feedback medians (the plain
+HPIPM feedback and the active-set feedback of ocp.active_set, interleaved in the same run), every
 time's ratio to the CasADi-VM baseline measured in the same run, and the machine load (os.getloadavg). Run:
 ``PYTHONPATH=. python benchmarks/bench_ocp.py [D1 D2 D3 H D5 S10 I19 ...]``.
 """
@@ -156,7 +157,8 @@ def cross_current(result, speed, angle):
         rti = [t for t, r in zip(times, resolved, strict=True) if not r]
         phases = iteration.phase_medians() if real_time else {}
         detail = (f"median {np.median(rti) * 1e3:.1f} ms (preparation {phases['preparation'] * 1e3:.1f} ms, "
-                  f"feedback {phases['feedback'] * 1e3:.1f} ms) / {np.median(its):.0f} QP it, "
+                  f"feedback {phases['feedback'] * 1e3:.1f} ms, {phases['fallbacks']} HPIPM fallbacks) / "
+                  f"{np.median(its):.0f} QP it, "
                   f"{sum(resolved)} fallback re-solves" if real_time else
                   f"median {np.median(times) * 1e3:.0f} ms / {np.median(its):.0f} it "
                   f"({np.median(np.array(times) / np.maximum(its, 1)) * 1e3:.1f} ms per iteration)")
@@ -282,8 +284,9 @@ def issue19(cases=None):
             print(f"      cold IPOPT (autopilot guess, guess included): {request_cpu:6.2f} s CPU, "
                   f"{request.iterations} it, {request.status}, cost {request.cost:.6f}; |relative cost "
                   f"difference| {rel:.1e}; baseline / library = {base_cpu / lib_cpu:.1f}x (CPU)")
-        # RTI: one iteration per sample from the shifted optimum, the measurement 5 cm / 0.5 deg off
-        rti = RealTimeIteration(problem)
+        # RTI: one iteration per sample from the shifted optimum, the measurement 5 cm / 0.5 deg off; the plain
+        # HPIPM feedback and the active-set feedback interleaved (benchmarks/bench_rti.py: more)
+        schemes = {"HPIPM": RealTimeIteration(problem), "active-set": RealTimeIteration(problem, predictor=True)}
         nx = problem.dyn.nx
         for k in range(20):
             shifted = resampled(problem, cold, 0.5 + 0.05 * k)
@@ -291,14 +294,18 @@ def issue19(cases=None):
             x0[problem.index("z")] += 0.05
             if "psi" in problem.dyn.state_names:
                 x0[problem.index("psi")] += math.radians(0.5)
-            prepared = rti.prepare(shifted.w, shifted.w, cold.current)
-            step = rti.feedback(prepared, x0, shifted.X[0, nx:], shifted.T)
-        medians = rti.phase_medians()
-        total = medians["preparation"] + medians["feedback"]
-        print(f"    RTI (HPIPM), {medians['iterations']} iterations: preparation median "
-              f"{medians['preparation'] * 1e3:.1f} ms, feedback median {medians['feedback'] * 1e3:.1f} ms "
-              f"({step.qp_iterations} QP it in the last), sum {total * 1e3:.1f} ms; baseline solve / RTI "
-              f"iteration = {base.solve_time / total:.0f}x (wall)")
+            for rti in schemes.values():
+                prepared = rti.prepare(shifted.w, shifted.w, cold.current, shift=0.05 if k else 0.0)
+                rti.feedback(prepared, x0, shifted.X[0, nx:], shifted.T)
+        totals = {}
+        for label, rti in schemes.items():
+            medians = rti.phase_medians()
+            totals[label] = medians["preparation"] + medians["feedback"]
+            print(f"    RTI ({label} feedback), {medians['iterations']} iterations: preparation median "
+                  f"{medians['preparation'] * 1e3:.1f} ms, feedback median {medians['feedback'] * 1e3:.2f} ms, sum "
+                  f"{totals[label] * 1e3:.1f} ms, {medians['fallbacks']} HPIPM fallbacks; baseline solve / RTI "
+                  f"iteration = {base.solve_time / totals[label]:.0f}x (wall)")
+        print(f"    RTI whole iteration, HPIPM / active-set feedback = {totals['HPIPM'] / totals['active-set']:.2f}x")
     print(f"I19 end: {_load()}")
 
 

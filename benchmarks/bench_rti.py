@@ -97,8 +97,8 @@ def report(rows, difference):
               f"{its:3.0f}")
         if label != "plain HPIPM feedback":
             answered = int(r[:, 3].sum())
-            print(f"    {'':24s} {answered}/{len(r)} feedbacks without HPIPM, {len(r) - answered} HPIPM fallbacks "
-                  f"(the first sample of each repeat has no active set); plain / this: preparation "
+            print(f"    {'':24s} {answered}/{len(r)} feedbacks without HPIPM, {len(r) - answered} HPIPM fallbacks; "
+                  f"plain / this: preparation "
                   f"{plain[0] / prep:.2f}x, feedback {plain[1] / feedback:.1f}x, whole iteration "
                   f"{plain[2] / whole:.2f}x")
     print(f"    largest iterate difference to the plain feedback {difference:.1e} of the step (HPIPM's tolerance)")

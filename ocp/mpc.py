@@ -81,7 +81,9 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Truth | None = N
         Seed of the navigation noise the estimator sees (:data:`auvsym.ocp.estimation.MEASUREMENT_STD`).
     rti : RealTimeIteration, optional
         The real-time iteration to use with ``real_time`` (default: built here on the re-planning
-        problem); pass one to read its phase times afterwards (:meth:`RealTimeIteration.phase_medians`).
+        problem); pass one to read its phase times afterwards (:meth:`RealTimeIteration.phase_medians`), or
+        one with the active-set feedback (``RealTimeIteration(problem, predictor=True)``; it must be built
+        on the re-planning problem).
     max_iter : int, optional
         Iteration budget of each re-solve (default: the solver's, 500). A re-plan that has not converged
         within it keeps flying the previous plan's tail, as one that failed: the budget of a controller

@@ -21,7 +21,7 @@ measured state, the present actuators and the remaining time, which enter the QP
 the first node, and solve the QP once), the only delay between a measurement and the new controls.
 :meth:`RealTimeIteration.step` runs both, one after the other: the same iterates as one combined QP.
 
-With ``predictor`` (the default) the feedback is not an interior-point solve but the exact solution of the
+With ``predictor`` the feedback is not an interior-point solve but the exact solution of the
 same QP on its active set (:mod:`auvsym.ocp.active_set`): the preparation factorises the QP's KKT system
 (one banded Cholesky) on the last feedback's active set, shifted along the plan, and repairs it by
 active-set steps for the measurement it expects (the predicted first node off by the last measurement's
@@ -34,7 +34,11 @@ updates, one refactorisation if the active rows change), and when those do not s
 budget it falls back to the plain HPIPM solve (counted in :attr:`RealTimeIteration.fallbacks`). Why the
 guess is the last *measured* QP's active set and not the predicted node's own: the plan's actuators rest
 on their limits over most of the horizon, weakly active, and a few centimetres of measurement error
-release or catch tens of those bounds, while consecutive measurements err alike.
+release or catch tens of those bounds, while consecutive measurements err alike. It is not the default:
+at the fast, small shifts of issue 19's benchmark (0.05 s) the feedback is one back-substitution almost
+always, but in the 1 Hz MPC of D3 the active set moves too far between samples (the estimated current
+changes, navigation noise) and most feedbacks fall back to HPIPM, which then costs more than the plain
+feedback (README, "Real-time iteration at N = 100").
 """
 
 from __future__ import annotations
@@ -153,7 +157,7 @@ class RealTimeIteration:
         than flown.
     predictor : bool
         Prepare the active set's factorisation and answer the feedback by one back-substitution (module
-        docstring); False: the feedback is the plain HPIPM solve.
+        docstring); False (default): the feedback is the plain HPIPM solve.
     expect : bool
         With ``predictor``, repair the prepared active set for the expected measurement (module docstring):
         a faster feedback for a slower preparation; False: the feedback starts from the shifted last set.
@@ -170,7 +174,7 @@ class RealTimeIteration:
     """
 
     def __init__(self, problem: DockingProblem, Q: np.ndarray | None = None, R: np.ndarray | None = None,
-                 max_gap: float = 0.05, predictor: bool = True, expect: bool = True):
+                 max_gap: float = 0.05, predictor: bool = False, expect: bool = True):
         if problem.transcription != "shooting":
             raise ValueError("the real-time iteration needs the shooting transcription (collocation states "
                              "would be QP controls without curvature)")

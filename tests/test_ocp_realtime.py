@@ -91,7 +91,7 @@ def test_the_real_time_mpc_may_replan_on_a_coarser_grid_than_the_plan(planned):
 
 def test_the_preparation_and_feedback_phases_give_the_iterate_of_one_combined_qp(planned):
     problem, solution, _ = planned
-    rti = RealTimeIteration(problem, predictor=False)  # the plain feedback: one HPIPM solve, as the combined QP
+    rti = RealTimeIteration(problem)  # the plain feedback (the default): one HPIPM solve, as the combined QP
     nx = problem.dyn.nx
     prepared = rti.prepare(solution.w, solution.w, solution.current)  # before the measurement
     for dz in (0.05, -0.03):  # one preparation serves any measurement
@@ -137,7 +137,7 @@ def _assert_kkt(rti, data, dw, tolerance=1e-8):
 
 def test_the_active_set_feedback_is_the_exact_solution_of_the_qp_hpipm_solves(planned):
     problem, solution, _ = planned
-    rti, plain = RealTimeIteration(problem), RealTimeIteration(problem, predictor=False)
+    rti, plain = RealTimeIteration(problem, predictor=True), RealTimeIteration(problem)
     predicted = []
     for dz in (0.05, 0.05, 0.04, -0.03):  # the first sample has no active set to start from; then warm
         x0, a0 = _offset_start(problem, solution, dz)
@@ -163,7 +163,7 @@ def test_the_feedback_falls_back_to_hpipm_when_the_active_set_changes_too_much(p
     problem, solution, _ = planned
     from auvsym.ocp import realtime
 
-    rti, plain = RealTimeIteration(problem), RealTimeIteration(problem, predictor=False)
+    rti, plain = RealTimeIteration(problem, predictor=True), RealTimeIteration(problem)
     nx = problem.dyn.nx
     x0, a0 = _offset_start(problem, solution, 0.05)
     rti.feedback(rti.prepare(solution.w, solution.w, solution.current), x0, a0, solution.T)  # warm up
