@@ -178,7 +178,8 @@ class BandedKKT:
         order = sp.csc_matrix((np.arange(len(row), dtype=float), row, colind), shape=(m, n)).tocsr()
         self._csr_order = order.data.astype(int)
         self._indptr, self._indices = order.indptr, order.indices
-        self._csr_rows = np.repeat(np.arange(m), np.diff(order.indptr))
+        self._rows_m = np.arange(m)
+        self._csr_rows = np.repeat(self._rows_m, np.diff(order.indptr))
         self._row, self._colind, self._col = row, colind, np.repeat(np.arange(n), np.diff(colind))
         pattern = sp.csr_matrix((np.ones(len(row)), order.indices, order.indptr), shape=(m, n))
         i, j = (pattern @ pattern.T).nonzero()
@@ -237,11 +238,14 @@ class BandedKKT:
         # S = (M A D^1/2)(M A D^1/2)' + I - M, its upper band in LAPACK's storage
         scaled = sp.csr_matrix((values * np.sqrt(d)[self._indices] * mask[self._csr_rows], self._indices,
                                 self._indptr), shape=(self.m, self.n))
-        S = (scaled @ scaled.T).tocoo()
-        upper = S.row <= S.col
-        band = np.zeros((self.bandwidth + 1, self.m))
-        band[self.bandwidth + S.row[upper] - S.col[upper], S.col[upper]] = S.data[upper]
-        band[self.bandwidth, ~mask] = 1.0
+        S = scaled @ scaled.T
+        # both triangles scattered into a band twice as wide (cheaper than selecting the upper one), of
+        # which LAPACK's upper storage is the first half
+        rows, b = np.repeat(self._rows_m, np.diff(S.indptr)), self.bandwidth
+        band = np.zeros((2 * b + 1) * self.m)
+        band[(b + rows - S.indices) * self.m + S.indices] = S.data
+        band = band.reshape(2 * b + 1, self.m)[:b + 1]
+        band[b, ~mask] = 1.0
         try:
             cholesky = sl.cholesky_banded(band, check_finite=False)
         except np.linalg.LinAlgError:
