@@ -141,6 +141,36 @@ class PreparedQP:
     iterations: int = 0
 
 
+def _selection(assemble: ca.Function) -> tuple:
+    """Where the QP's rows and row bounds take their numbers from (``assemble``: stage values ``G``,
+    Jacobians ``J``, terminal ``gN``, ``JN`` -> ``A``, ``lba``, ``uba``), found by probing it with distinct
+    integers: each nonzero of ``A`` is one Jacobian entry, signed; each bound a constant plus or minus one
+    value (none where the constant is infinite).
+
+    Returns
+    -------
+    tuple
+        ``((a_index, a_sign), (lba0, uba0, b_index, b_sign))``: ``A``'s nonzeros are
+        ``a_sign * [J; JN][a_index]``, the bounds ``lba0 + b_sign * [G; gN][b_index]`` (and ``uba0``).
+    """
+    sizes = [assemble.nnz_in(i) for i in range(4)]
+    zeros = [ca.DM(assemble.sparsity_in(i), 0.0) for i in range(4)]
+    ids = np.arange(1.0, sizes[1] + sizes[3] + 1)
+    a = np.array(assemble(zeros[0], ca.DM(assemble.sparsity_in(1), ids[:sizes[1]]), zeros[2],
+                          ca.DM(assemble.sparsity_in(3), ids[sizes[1]:]))[0].nonzeros())
+    if np.any(np.abs(a) < 1) or np.any(np.abs(a) != np.rint(np.abs(a))):
+        raise AssertionError("the QP's A is not a signed selection of the stage Jacobians")
+    ids = np.arange(1.0, sizes[0] + sizes[2] + 1)
+    _, low0, high0 = (np.array(x).ravel() for x in assemble(*zeros))
+    _, low, high = (np.array(x).ravel() for x in assemble(ca.DM(assemble.sparsity_in(0), ids[:sizes[0]]),
+                                                            zeros[1], ca.DM(assemble.sparsity_in(2), ids[sizes[0]:]),
+                                                            zeros[3]))
+    with np.errstate(invalid="ignore"):  # a bound infinite on one side moves with the other one
+        moved = np.where(np.isfinite(low0), low - low0, np.where(np.isfinite(high0), high - high0, 0.0))
+    return ((np.abs(a).astype(int) - 1, np.sign(a)),
+            (low0, high0, np.maximum(np.abs(moved).astype(int) - 1, 0), np.sign(moved)))
+
+
 class RealTimeIteration:
     """The RTI scheme of one problem: the QP data function and the HPIPM solver, built once.
 
@@ -201,6 +231,11 @@ class RealTimeIteration:
         self._max_gap = ca.Function("dock_rti_max_gap", [w, c], [ca.mmax(ca.fabs(values[:gap, :]))], ["w", "c"],
                                     ["gap"])
         lbg, ubg = problem.lbg, problem.ubg
+        self._jacobians = ca.Function("dock_rti_jacobians", [w, c], [G, J, g_N, J_N])
+        # the QP's rows are a fixed selection of the stage Jacobians (assembled from symbols, to be probed)
+        stage_values, jacobians = G, (G, J, g_N, J_N)
+        G, J, g_N, J_N = (ca.MX.sym(name, x.sparsity()) for name, x in zip("G J gN JN".split(), jacobians,
+                                                                          strict=True))
         rows, low, high, ng = [], [], [], []
         for k, stage in enumerate(stage_jacobian_rows(problem, J)):
             first = nx + k * m  # the stage's first row in the NLP's g (after the initial-state rows)
@@ -218,7 +253,11 @@ class RealTimeIteration:
         low.append(ca.DM(lbg[-g_N.numel():]) - g_N)
         high.append(ca.DM(ubg[-g_N.numel():]) - g_N)
         ng.append(g_N.numel())
-        A = ca.vertcat(*rows)
+        assemble = ca.Function("dock_rti_assemble", [G, J, g_N, J_N],
+                               [ca.vertcat(*rows), ca.vertcat(*low), ca.vertcat(*high)])
+        self._selection = _selection(assemble)
+        A, low, high = assemble(*jacobians)
+        G = stage_values
         # the measured state, the actuators' present values and the remaining time are fixed by bounds
         lbx, ubx = ca.DM(problem.lbx), ca.DM(problem.ubx)
         fixed = ca.vertcat(x0, a0, T)
@@ -228,7 +267,7 @@ class RealTimeIteration:
         self._hessian = hessian
         self._a_sparsity = A.sparsity()
         self._data = ca.Function("dock_rti_qp_data", [w, w_ref, x0, a0, c, T],
-                                 [ca.mtimes(hessian, w - w_ref), A, ca.vertcat(*low), ca.vertcat(*high), lbx, ubx],
+                                 [ca.mtimes(hessian, w - w_ref), A, low, high, lbx, ubx],
                                  ["w", "w_ref", "x0", "a0", "c", "T"], ["g", "a", "lba", "uba", "lbx", "ubx"])
         # HPIPM's "speed_abs" mode: absolute tolerances, fewest iterations (9 against 13-15 in the other
         # modes on the default scenario, steps within 1e-3 of the "balance" mode's)
@@ -242,7 +281,9 @@ class RealTimeIteration:
         self._last_T = None  # the remaining time [s] of the last feedback's QP
         self._last_offset = None  # the last measurement's offset from its predicted first node (QP units)
         self.predictor, self.expect = predictor, expect
-        self._data_buffer = self._data.buffer()  # numpy in and out, no conversions (the active-set path)
+        self._jacobian_buffer = self._jacobians.buffer()  # numpy in and out, no conversions (active-set path)
+        self._h = np.array(ca.diag(hessian)).ravel()
+        self._bounds = np.array(problem.lbx, float), np.array(problem.ubx, float)
         self._kkt = BandedKKT(A.sparsity(), np.array(ca.diag(hessian)).ravel(), _QP_INFINITY)
         self._active: ActiveSet | None = None  # the last feedback's active set: the next preparation's guess
         self._unrepaired: tuple | None = None  # a fallback's QP and HPIPM's guess of its active set
@@ -309,19 +350,27 @@ class RealTimeIteration:
         return data
 
     def _buffered_data(self, inputs: tuple) -> dict:
-        """The QP data by a buffer evaluation: numpy arrays in and out (``a`` as its nonzeros, ``a_nz``; the
-        casadi.DM HPIPM needs is made only when a fallback asks, :meth:`_hpipm_a`), which saves the ~2 ms
-        of converting them."""
-        buffer, evaluate = self._data_buffer
-        arrays = [np.ascontiguousarray(np.atleast_1d(np.asarray(x, float)).ravel()) for x in inputs]
-        data = {name: np.empty(self._data.nnz_out(i)) for i, name in enumerate(self._data.name_out())}
+        """The QP data without CasADi's assembly: the mapped stage Jacobians by a buffer evaluation (numpy in
+        and out), the rows gathered from them by the selection found once (:func:`_selection`), the rest
+        in numpy; ``a`` as its nonzeros ``a_nz`` (the casadi.DM HPIPM needs is made only when a fallback
+        asks, :meth:`_hpipm_a`). Saves the ~2 ms of assembling and converting the same numbers."""
+        w, reference, *_, current, _ = inputs
+        buffer, evaluate = self._jacobian_buffer
+        arrays = [np.ascontiguousarray(w, float), np.ascontiguousarray(current, float)]
+        out = [np.empty(self._jacobians.nnz_out(i)) for i in range(4)]
         for i, x in enumerate(arrays):
             buffer.set_arg(i, memoryview(x))
-        for i, name in enumerate(self._data.name_out()):
-            buffer.set_res(i, memoryview(data[name]))
+        for i, x in enumerate(out):
+            buffer.set_res(i, memoryview(x))
         evaluate()
-        data["a_nz"], data["a"] = data["a"], None
-        return data
+        (a_index, a_sign), (low, high, b_index, b_sign) = self._selection
+        values, jacobian = np.concatenate([out[0], out[2]]), np.concatenate([out[1], out[3]])
+        first = self.problem.layout.nX + 1
+        lbx, ubx = self._bounds[0] - w, self._bounds[1] - w
+        lbx[:first] = ubx[:first] = 0.0  # the predicted node (placeholders the feedback replaces)
+        return {"g": self._h * (w - np.asarray(reference, float)), "a": None, "a_nz": a_sign * jacobian[a_index],
+                "lba": low + b_sign * values[b_index], "uba": high + b_sign * values[b_index], "lbx": lbx,
+                "ubx": ubx}
 
     def _hpipm_a(self, data: dict) -> ca.DM:
         """HPIPM's ``a`` of the QP data (built from the nonzeros once if the buffer evaluation left it out)."""

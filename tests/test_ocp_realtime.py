@@ -206,3 +206,15 @@ def test_bound_updates_of_a_factorisation_give_the_new_active_sets_own_solution(
     np.testing.assert_allclose(updated.x, own.x, rtol=0, atol=1e-9)
     np.testing.assert_allclose(updated.lam_x, own.lam_x, rtol=0, atol=1e-7)
     assert not updated.optimal  # freeing an active bound of the optimum violates it
+
+
+def test_the_active_set_paths_qp_data_are_casadis_numbers(planned):
+    problem, solution, _ = planned
+    rti = RealTimeIteration(problem, predictor=True)
+    nx, nX = problem.dyn.nx, problem.layout.nX
+    w = solution.w
+    inputs = (w, 1.01 * w, w[:nx], w[nx:nX], solution.current, w[nX])  # a reference off the iterate: g != 0
+    fast, assembled = rti._buffered_data(inputs), rti._converted_data(inputs)  # numpy gathers / CasADi's assembly
+    for key in ("g", "a_nz", "lba", "uba", "lbx", "ubx"):
+        np.testing.assert_array_equal(fast[key], assembled[key])
+    assert np.count_nonzero(fast["g"]) and np.all(np.isfinite(fast["a_nz"]))
