@@ -63,7 +63,7 @@ from .layout import StageLayout
 from .scenario import Scenario, ScenarioError
 from .transcription import collocation_interval, extended_dynamics, shooting_interval, stable_interval
 
-__all__ = ["DockingProblem", "FUNNEL_CONSTRAINTS", "SOFT_WEIGHTS"]
+__all__ = ["DockingProblem", "FUNNEL_CONSTRAINTS", "SOFT_WEIGHTS", "ENTRY_SPEED_MARGIN"]
 
 #: The forms of the funnel constraint (module docstring).
 FUNNEL_CONSTRAINTS = ("keep-out", "wall")
@@ -73,6 +73,12 @@ _EPS_RPM = 10.0
 #: Weights of the squared violations of a soft problem (``DockingProblem(..., soft=True)``): hull
 #: constraints [1/m^2 keep-out, 1/m^4 wall], corridor [1/rad^4, s^4/m^4], terminal (relative to each tolerance)
 SOFT_WEIGHTS = {"hull": 1e4, "corridor": 1e6, "terminal": 1e2}
+#: How far past ``terminal.speed_max`` [m/s] the dock still captures a vehicle (``DockingOutcome.captured``).
+#: A soft problem measures its entry-speed violation in this margin, not in the speed window: the other
+#: terminal tolerances have room past them before a miss (the mouth radius, the capture's heading limit),
+#: the entry speed has only this. In the window a re-plan bought centring and hull clearance with speed
+#: (a cross current: 0.41 m/s over ground into a dock that captures at 0.35, 5.9 cm off a 25 cm mouth).
+ENTRY_SPEED_MARGIN = 0.05
 _POINT_RADIUS = 0.01  # m: the point problem's hull radius (not 0: the funnel's inner offset is then smooth)
 _VELOCITY_BOUNDS = {"u": (-1.0, 3.0), "v": (-2.0, 2.0), "w": (-2.0, 2.0), "q": (-1.0, 1.0), "r": (-1.0, 1.0)}
 
@@ -534,7 +540,7 @@ class DockingProblem:
             over = [ca.fmax(ca.fabs(vertical) * k["inv_vertical_tol"] - 1, 0),
                     ca.fmax(ca.fabs(pitch) * k["inv_pitch_tol"] - 1, 0),
                     ca.fmax(k["speed_min"] - speed, 0) * k["inv_speed_window"],
-                    ca.fmax(speed - k["speed_max"], 0) * k["inv_speed_window"]]
+                    ca.fmax(speed - k["speed_max"], 0) / ENTRY_SPEED_MARGIN]
             if self.scenario.dof == 6:
                 over += [ca.fmax(ca.fabs(lateral) * k["inv_lateral_tol"] - 1, 0),
                          ca.fmax(ca.fabs(heading) * k["inv_heading_tol"] - 1, 0),

@@ -22,7 +22,7 @@ import numpy as np
 from auvsym.plant import ClosedLoop, Controller, LawContext, Run
 
 from .geometry import PathReport
-from .problem import DockingProblem
+from .problem import ENTRY_SPEED_MARGIN, DockingProblem
 from .solve import Solution
 
 __all__ = ["defects", "DockingOutcome", "track_tvlqr", "tvlqr_gains", "tracking_weights", "Truth", "make_truth",
@@ -429,8 +429,8 @@ class DockingOutcome:
         Ground speed along the axis at the crossing [m/s].
     captured : bool
         Reached, inside the mouth radius, |heading error| <= the heading limit of the run (default 5 deg),
-        speed <= ``terminal.speed_max`` + 0.05 m/s, and the hull never crossed the wall on the way
-        (``path.clearance >= 0``). Pitch is not checked.
+        speed <= ``terminal.speed_max`` + ``ENTRY_SPEED_MARGIN`` (0.05 m/s), and the hull never crossed the wall
+        on the way (``path.clearance >= 0``). Pitch is not checked.
     shortfall : float
         Distance [m] still to go to the dock plane at the closest point (0 when reached).
     path : PathReport or None
@@ -485,7 +485,8 @@ def _outcome(problem, t, X, current, heading_limit) -> DockingOutcome:
     flown = t <= tc  # the path up to the dock plane (the run stops there)
     path = path_report(problem, t[flown], X[flown]) if np.count_nonzero(flown) > 1 else path_report(problem, t, X)
     captured = bool(reached and math.hypot(lateral, vertical) <= problem.scenario.funnel["mouth_radius"]
-                    and abs(heading) <= heading_limit and speed <= term["speed_max"] + 0.05 and not path.through_wall)
+                    and abs(heading) <= heading_limit and speed <= term["speed_max"] + ENTRY_SPEED_MARGIN
+                    and not path.through_wall)
     return DockingOutcome(t=t, X=X, reached=reached, time=float(tc), lateral=lateral, vertical=vertical,
                           heading=heading, pitch=pitch, speed=speed, captured=captured,
                           shortfall=0.0 if reached else -along, path=path, saturated=saturation(problem, t, X))

@@ -220,6 +220,24 @@ def test_mpc_replans_for_an_unplanned_current_it_estimates(solutions):
     assert np.all(np.abs(estimates[:, 0] - 0.1) < 0.02) and np.all(estimates[:, 1] == 0.0)
 
 
+def test_a_soft_re_plan_pays_for_entry_speed_in_the_margin_the_dock_captures_within(small):
+    """The soft terminal cost of an entry past ``speed_max`` by the capture's margin is a whole terminal weight:
+    as dear as a lateral or vertical offset of twice its tolerance, so a re-plan does not buy centring or hull
+    clearance with speed (in the speed window, 0.3 m/s here, the same overshoot cost 1/36 of it)."""
+    soft = ocp.DockingProblem(small, soft=True)
+    term, d = small.terminal, small.dock
+    X = np.zeros(soft.dyn.nX)
+    X[soft.index("x")], X[soft.index("z")] = d["x"], d["depth"]  # at the dock plane, on the axis, level
+
+    def cost(speed):  # the terminal cost at this entry speed over ground (no current, level: surge)
+        X[soft.index("u")] = speed
+        return float(soft.final(ca.vertcat(X, 30.0), soft.stage_parameters(np.zeros(soft.dyn.nc)))[1])
+
+    over = cost(term["speed_max"] + ocp.problem.ENTRY_SPEED_MARGIN) - cost(term["speed_max"])
+    assert over == pytest.approx(ocp.problem.SOFT_WEIGHTS["terminal"], rel=1e-6)
+    assert cost(term["speed_max"]) == pytest.approx(cost(0.5 * term["speed_max"]), rel=1e-9)  # inside: no penalty
+
+
 def test_mpc_re_solves_within_their_iteration_budget(solutions):
     problem, sol = solutions["shooting", "ipopt"]
     plant = verify.make_truth(problem, current=[0.1, 0.0])
