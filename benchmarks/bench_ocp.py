@@ -141,8 +141,8 @@ def cross_current(result, speed, angle):
     reasons = physical_limits(problem, c)
     print(f"D3 (N = {problem.N}) current {speed} m/s at {angle} deg (unknown to the plan and to the MPC): "
           f"{'physically possible' if not reasons else 'impossible: ' + reasons[0]}")
-    print(f"{'':32s} TVLQR without replanning: {lqr.radial * 100:6.1f} cm, {math.degrees(lqr.heading):+5.2f} deg "
-          f"({'captured' if lqr.captured else 'missed'}); {lqr.path.summary()}")
+    print(f"{'':32s} TVLQR without replanning: {lqr.radial * 100:6.1f} cm, {math.degrees(lqr.heading):+5.2f} deg, "
+          f"{lqr.speed:.3f} m/s ({'captured' if lqr.captured else 'missed'}); {lqr.path.summary()}")
     variants = [("MPC, IPOPT re-solve", False, None), ("MPC, real-time iteration", True, None)]
     if problem.N > 50:  # re-planning at 1 Hz needs no finer grid than the bundled N = 50
         variants.append(("MPC, real-time iteration on an N = 50 grid", True,
@@ -155,13 +155,15 @@ def cross_current(result, speed, angle):
                                             rti=iteration)
         rti = [t for t, r in zip(times, resolved, strict=True) if not r]
         phases = iteration.phase_medians() if real_time else {}
-        detail = (f"median {np.median(rti) * 1e3:.1f} ms (preparation {phases['preparation'] * 1e3:.1f} ms, "
+        # every re-plan a fallback (the QP refused each sample): no real-time iteration time to take a median of
+        accepted = f"median {np.median(rti) * 1e3:.1f} ms" if rti else "no QP step accepted"
+        detail = (f"{accepted} (preparation {phases['preparation'] * 1e3:.1f} ms, "
                   f"feedback {phases['feedback'] * 1e3:.1f} ms) / {np.median(its):.0f} QP it, "
                   f"{sum(resolved)} fallback re-solves" if real_time else
                   f"median {np.median(times) * 1e3:.0f} ms / {np.median(its):.0f} it "
                   f"({np.median(np.array(times) / np.maximum(its, 1)) * 1e3:.1f} ms per iteration)")
-        print(f"{'':32s} {label}: {mpc.radial * 100:5.2f} cm, {math.degrees(mpc.heading):+5.2f} deg "
-              f"({'captured' if mpc.captured else 'missed'}); {len(times)} re-plans, {detail}, "
+        print(f"{'':32s} {label}: {mpc.radial * 100:5.2f} cm, {math.degrees(mpc.heading):+5.2f} deg, "
+              f"{mpc.speed:.3f} m/s ({'captured' if mpc.captured else 'missed'}); {len(times)} re-plans, {detail}, "
               f"max {np.max(times) * 1e3:.0f} ms")
         print(f"{'':34s}{mpc.path.summary()}; current estimated {np.round(mpc.current_estimates[-1], 3)} m/s")
 
