@@ -71,7 +71,8 @@ FUNNEL_CONSTRAINTS = ("keep-out", "wall")
 _REGULARISATION = 1e-3
 _EPS_RPM = 10.0
 #: Weights of the squared violations of a soft problem (``DockingProblem(..., soft=True)``): hull
-#: constraints [1/m^2 keep-out, 1/m^4 wall], corridor [1/rad^4, s^4/m^4], terminal (relative to each tolerance)
+#: constraints [1/m^2 keep-out, 1/m^4 wall], corridor [1/rad^4, s^4/m^4], terminal (relative to each tolerance;
+#: the entry speed beyond ``speed_max`` relative to :data:`ENTRY_SPEED_MARGIN`)
 SOFT_WEIGHTS = {"hull": 1e4, "corridor": 1e6, "terminal": 1e2}
 #: How far past ``terminal.speed_max`` [m/s] the dock still captures a vehicle (``DockingOutcome.captured``).
 #: A soft problem measures its entry-speed violation in this margin, not in the speed window: the other
