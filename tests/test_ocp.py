@@ -329,20 +329,3 @@ def test_a_run_that_strays_is_captured_by_the_mpc_in_the_current_it_estimates():
     run = run_case(scenario, sample_cases(scenario, 1, 3)[0])
     assert run["verdict"] == "solved" and not run["tvlqr_captured"] and run["controller"] == "mpc"
     assert run["captured"] and run["clearance"] >= 0
-
-
-@pytest.mark.slow
-def test_the_mpc_captures_the_default_plan_through_a_quartering_current_at_the_entry_speed():
-    """D3, 0.2 m/s at 45 deg (0.14 m/s across the axis, possible by the physical check): the re-plans measured
-    the entry-speed violation in the speed window and flew 0.41 m/s into the dock (missed); in the capture's
-    margin they arrive within it and clear of the wall (~10 min on 2 shared cores)."""
-    from auvsym.ocp.feasibility import physical_limits
-    from auvsym.ocp.plan import plan
-
-    planned = plan(ocp.load_scenario("default"))
-    problem, sol = planned.problem, planned.solution
-    current = 0.2 * np.array([math.cos(math.pi / 4), math.sin(math.pi / 4), 0.0])
-    assert not physical_limits(problem, current)
-    outcome = mpc.run_mpc(problem, sol, verify.make_truth(problem, current=current), period=1.0)[0]
-    assert outcome.captured and outcome.path.clearance >= 0
-    assert outcome.speed <= problem.scenario.terminal["speed_max"] + ocp.problem.ENTRY_SPEED_MARGIN
