@@ -10,7 +10,8 @@
    (a close, fast start may have to pass beside the funnel; again with the point problem first); last,
    the wall form solved by continuation in the current. The
    constraints hold at the nodes: a plan whose path between them (:func:`auvsym.ocp.verify.plan_path`)
-   takes the hull through the wall is solved again on a finer grid.
+   takes the hull through the wall is solved again on a finer grid, one that leaves the alignment corridor
+   with that bound tightened at the nodes.
 4. A wall-clock guard on every solver call (IPOPT's ``max_wall_time``; FATROP, which can run past its
    iteration limit, in a child process that is stopped at the guard) and, when a solver runs into its
    guard, the same attempt by the other solver.
@@ -51,7 +52,7 @@ _SLACK = 1.25  # the horizon's longest final time over the guess's duration
 #: the retry: a larger initial barrier parameter lets IPOPT move further from a poor guess (measured on
 #: two D5 cases that failed after 500 iterations with the default 1e-2: solved in 337-409)
 _RETRY_OPTIONS = {"ipopt.mu_init": 0.1}
-_REFINEMENTS = 2  # finer grids tried for a plan whose path crosses the wall between its nodes
+_REFINEMENTS = 2  # re-solves of a plan whose path crosses the wall or leaves the corridor between its nodes
 _INFEASIBLE = "Infeasible_Problem_Detected"  # IPOPT's certificate of local infeasibility
 _CACHE: dict = {}
 #: the fractions of the current of :func:`solve_by_current_continuation`
@@ -144,20 +145,24 @@ def _binding(problem: DockingProblem, solution: Solution | None) -> str:
 
 
 def _problem(scenario: Scenario, intervals: int | None = None, funnel: str = "keep-out",
-             point: bool = False) -> DockingProblem:
+             point: bool = False, corridor_scale: dict[str, float] | None = None) -> DockingProblem:
     """The problem of ``scenario`` on ``intervals`` (default: the scenario's) with the ``funnel`` form (the
-    point problem with ``point``), built once per process (dicts are unhashable, hence the repr key)."""
+    point problem with ``point``; the corridor at the nodes scaled by ``corridor_scale``), built once per
+    process (dicts are unhashable, hence the repr key)."""
     intervals = intervals or scenario.discretisation["intervals"]
-    key = (repr(sorted(vars(scenario).items())), intervals, funnel, point)
+    scale = tuple(sorted((corridor_scale or {}).items()))
+    key = (repr(sorted(vars(scenario).items())), intervals, funnel, point, scale)
+    problems = {k: v for k, v in _CACHE.items() if isinstance(k[0], str)}
     if key not in _CACHE:
-        if not any(k[0] == key[0] for k in _CACHE if len(k) == 4):
+        if not any(k[0] == key[0] for k in problems):
             _CACHE.clear()
         # one planning model per scenario: the horizon and the funnel form do not change it, and a second
         # model would load the vehicle, build its equations and translate them again (seconds)
-        same = [v for k, v in _CACHE.items() if len(k) == 4 and k[0] == key[0]]
+        same = [v for k, v in problems.items() if k[0] == key[0]]
         model = same[0].model if same else None
         with phase("build"):
-            _CACHE[key] = DockingProblem(scenario, intervals=intervals, funnel=funnel, point=point, model=model)
+            _CACHE[key] = DockingProblem(scenario, intervals=intervals, funnel=funnel, point=point, model=model,
+                                         corridor_scale=dict(scale))
     return _CACHE[key]
 
 
@@ -339,16 +344,28 @@ def _attempt(problem, solver, retry, guard, guess, x0, current, label, attempts)
 
 
 def _refined(scenario, problem, solution, solver, guard, x0, current, attempts) -> tuple[DockingProblem, Solution]:
-    """The plan, or, if its path between the nodes takes the hull through the wall (the constraints hold at
-    the nodes), the plan solved again on 50 % more intervals from it (up to twice)."""
+    """The plan, or, if its path between the nodes (the constraints hold at the nodes) takes the hull
+    through the wall, the plan solved again on 50 % more intervals from it; if it leaves the alignment
+    corridor, solved again from it with that bound tightened at the nodes by 1.5 times the excess (the
+    bulge between the nodes stays about the same). Up to twice."""
     from .verify import plan_report, resampled
 
     for _ in range(_REFINEMENTS):
-        if not plan_report(problem, solution).through_wall:
+        report = plan_report(problem, solution)
+        scale, N = dict(problem.corridor_scale), problem.N
+        if report.through_wall:
+            N = math.ceil(1.5 * N / _INTERVAL_STEP) * _INTERVAL_STEP
+            why = f"N = {N} (the path crossed the wall between the nodes)"
+        elif report.corridor_excess > 0:
+            name = report.corridor_worst.replace(" ", "_")
+            scale[name] = scale.get(name, 1.0) * max(1.0 - 1.5 * report.corridor_excess, 0.5)
+            why = (f"N = {N}, the {report.corridor_worst} bound at the nodes x {scale[name]:.3f} (the path left "
+                   f"the alignment corridor between them by {report.corridor_excess * 100:.1f} %)")
+        else:
             break
-        finer = _problem(scenario, math.ceil(1.5 * problem.N / _INTERVAL_STEP) * _INTERVAL_STEP, problem.funnel)
-        label = f"{problem.funnel} funnel, N = {finer.N} (the path crossed the wall between the nodes)"
-        refined = _attempt(finer, solver, False, guard, resampled(finer, solution).w, x0, current, label, attempts)
+        finer = _problem(scenario, N, problem.funnel, corridor_scale=scale)
+        guess = resampled(finer, solution).w if N != problem.N else solution.w
+        refined = _attempt(finer, solver, False, guard, guess, x0, current, f"{problem.funnel} funnel, {why}", attempts)
         if refined is None or not refined.success:
             break
         problem, solution = finer, refined

@@ -63,17 +63,22 @@ from .layout import StageLayout
 from .scenario import Scenario, ScenarioError
 from .transcription import collocation_interval, extended_dynamics, shooting_interval, stable_interval
 
-__all__ = ["DockingProblem", "FUNNEL_CONSTRAINTS", "SOFT_WEIGHTS", "ENTRY_SPEED_MARGIN"]
+__all__ = ["DockingProblem", "FUNNEL_CONSTRAINTS", "SOFT_WEIGHTS", "ENTRY_SPEED_MARGIN", "HULL_MISS_DEPTH"]
 
 #: The forms of the funnel constraint (module docstring).
 FUNNEL_CONSTRAINTS = ("keep-out", "wall")
 
 _REGULARISATION = 1e-3
 _EPS_RPM = 10.0
+#: m: a hull point this far into the wall (keep-out form; about as far in the wall form, whose constraint
+#: is the penetration times the wall's ~1 m thickness) costs a soft re-plan one terminal weight, as a
+#: terminal miss does: the wall is a miss at any depth. At 1e4/m^2 (3 mm) re-plans bought 0.03 m/s of
+#: entry speed inside the capture margin (36) with a hull 3.5 cm into the wall (12 per point and node).
+HULL_MISS_DEPTH = 0.01
 #: Weights of the squared violations of a soft problem (``DockingProblem(..., soft=True)``): hull
 #: constraints [1/m^2 keep-out, 1/m^4 wall], corridor [1/rad^4, s^4/m^4], terminal (relative to each tolerance;
 #: the entry speed beyond ``speed_max`` relative to :data:`ENTRY_SPEED_MARGIN`)
-SOFT_WEIGHTS = {"hull": 1e4, "corridor": 1e6, "terminal": 1e2}
+SOFT_WEIGHTS = {"hull": 1e2 / HULL_MISS_DEPTH ** 2, "corridor": 1e6, "terminal": 1e2}
 #: How far past ``terminal.speed_max`` [m/s] the dock still captures a vehicle (``DockingOutcome.captured``).
 #: A soft problem measures its entry-speed violation in this margin, not in the speed window: the other
 #: terminal tolerances have room past them before a miss (the mouth radius, the capture's heading limit),
@@ -111,6 +116,10 @@ class DockingProblem:
         The point problem, a first step for the robust path (:mod:`auvsym.ocp.plan`): the hull shrunk to
         its CB (the stations at 0, a 1 cm radius) and the corridor open (1 rad, 2 m/s). The same stage
         functions (only their numbers differ), so the same compiled derivatives.
+    corridor_scale : dict of str to float, optional
+        The corridor's bounds at the nodes multiplied by these factors (``"heading"``, ``"pitch"``,
+        ``"lateral_speed"``; default 1), for a plan whose path bulged out of the corridor between the nodes
+        (:mod:`auvsym.ocp.plan`). Only numbers change: the same compiled derivatives.
 
     Attributes
     ----------
@@ -169,12 +178,16 @@ class DockingProblem:
 
     def __init__(self, scenario: Scenario, vehicle: auvsym.Vehicle | None = None, transcription: str | None = None,
                  intervals: int | None = None, funnel: str = "keep-out", model: auvsym.Model | None = None,
-                 soft: bool = False, point: bool = False):
+                 soft: bool = False, point: bool = False, corridor_scale: dict[str, float] | None = None):
         if funnel not in FUNNEL_CONSTRAINTS:
             raise ValueError(f"funnel must be one of {', '.join(FUNNEL_CONSTRAINTS)}, not {funnel!r}")
         self.funnel = funnel
         self.soft = bool(soft)
         self.point = bool(point)
+        self.corridor_scale = dict(corridor_scale or {})
+        unknown = set(self.corridor_scale) - {"heading", "pitch", "lateral_speed"}
+        if unknown or not all(0 < v <= 1 for v in self.corridor_scale.values()):
+            raise ValueError(f"corridor_scale takes heading, pitch, lateral_speed in (0, 1], got {corridor_scale}")
         self.scenario = scenario
         if model is not None:
             if model.dof != scenario.dof or model.options.roll != "locked" or not model.current_names:
@@ -467,6 +480,9 @@ class DockingProblem:
             geometry.update(stations=0 * geometry["stations"], hull_radius=_POINT_RADIUS, heading_dock=1.0,
                             heading_mouth=1.0, pitch_dock=1.0, pitch_mouth=1.0, lateral_speed_dock=2.0,
                             lateral_speed_mouth=2.0)
+        for name, factor in self.corridor_scale.items():
+            geometry[f"{name}_dock"] *= factor
+            geometry[f"{name}_mouth"] *= factor
         return {**geometry, "inv_N": 1.0 / self.N,
                 "w_time": weights[0], "w_energy": weights[1], "w_smooth": weights[2] + _REGULARISATION,
                 "w_centring": obj["centring"], "inv_lateral_tol": 1 / term["lateral_tol"],

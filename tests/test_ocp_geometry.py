@@ -153,3 +153,39 @@ def test_the_default_scenario_plans_with_the_ctt_speed_loss(problem, tmp_path):
         ocp.load_scenario(bad)
     options = ocp.load_scenario("vertical_plane").with_changes(model={"pitch_righting": "uncorrected"})
     assert ocp.DockingProblem(options, intervals=10).model.options.pitch_righting == "uncorrected"
+
+
+def test_a_scaled_corridor_changes_only_the_numbers_at_the_nodes(problem):
+    """The re-solve of a plan that bulged out of the corridor between its nodes tightens the bound at the
+    nodes by numbers alone (the same stage functions, so the same compiled derivatives); the measurement
+    stays against the scenario's corridor."""
+    sc = problem.scenario
+    tight = ocp.DockingProblem(sc, intervals=10, corridor_scale={"heading": 0.8})
+    assert tight.stage.serialize() == problem.stage.serialize()
+    assert tight.constants["heading_dock"] == pytest.approx(0.8 * problem.constants["heading_dock"])
+    assert tight.constants["heading_mouth"] == pytest.approx(0.8 * problem.constants["heading_mouth"])
+    assert tight.constants["pitch_mouth"] == problem.constants["pitch_mouth"]
+    d = np.array([0.0, 1.0])
+    assert np.allclose(tight.geometry.corridor_bounds(d), problem.geometry.corridor_bounds(d))
+    with pytest.raises(ValueError, match="corridor_scale"):
+        ocp.DockingProblem(sc, intervals=10, corridor_scale={"yaw": 0.8})
+    with pytest.raises(ValueError, match="corridor_scale"):
+        ocp.DockingProblem(sc, intervals=10, corridor_scale={"heading": 1.5})
+
+
+@pytest.mark.slow
+def test_a_plan_whose_heading_bulged_between_the_nodes_is_solved_again_inside_the_corridor():
+    """D5 run 17 (seed 0): its optimum keeps the heading within the bound at the nodes, 5.5 % over it between
+    them; the robust path re-solves it with the heading bound tightened at the nodes, inside the corridor
+    over its whole path."""
+    from auvsym.ocp.plan import _problem, plan
+    from auvsym.ocp.study import StudyOptions, case_conditions, sample_cases
+
+    sc, options = ocp.load_scenario("default"), StudyOptions()
+    x0, current = case_conditions(_problem(sc), sample_cases(sc, 100, seed=0, options=options)[17], options)
+    planned = plan(sc, x0, current)
+    first = planned.attempts[0]
+    assert planned.verdict == "solved" and first.success and len(planned.attempts) == 2
+    assert "heading bound at the nodes" in planned.attempts[1].label
+    assert verify.plan_report(planned.problem, planned.solution).corridor_excess <= 0
+    assert planned.problem.corridor_scale["heading"] < 1
