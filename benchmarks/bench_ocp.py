@@ -20,23 +20,29 @@ starts not in it, each against its own cold IPOPT solve), the RTI's preparation 
 HPIPM feedback and the active-set feedback of ocp.active_set, interleaved in the same run), every
 time's ratio to the CasADi-VM baseline measured in the same run, and the machine load (os.getloadavg). Run:
 ``PYTHONPATH=. python benchmarks/bench_ocp.py [D1 D2 D3 H D5 S10 I19 ...]``.
+
+OpenBLAS runs on one thread (``OPENBLAS_NUM_THREADS=1`` unless set), as in ``bench_rti.py``: the active-set
+feedback's banded Cholesky is ~4x slower with a second thread on two shared cores.
 """
 
 from __future__ import annotations
 
-import math
 import os
-import sys
-import time
 
-import casadi as ca
-import numpy as np
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy loads OpenBLAS (module docstring)
 
-from auvsym import ocp
-from auvsym.ocp.derivatives import nlp_derivatives
-from auvsym.ocp.guess import autopilot_guess, straight_line_guess
-from auvsym.ocp.mpc import run_mpc
-from auvsym.ocp.verify import make_truth, track_tvlqr
+import math  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+
+import casadi as ca  # noqa: E402
+import numpy as np  # noqa: E402
+
+from auvsym import ocp  # noqa: E402
+from auvsym.ocp.derivatives import nlp_derivatives  # noqa: E402
+from auvsym.ocp.guess import autopilot_guess, straight_line_guess  # noqa: E402
+from auvsym.ocp.mpc import run_mpc  # noqa: E402
+from auvsym.ocp.verify import make_truth, track_tvlqr  # noqa: E402
 
 BASELINE_OPTIONS = {"ipopt.mu_init": 0.1, "ipopt.tol": 1e-8, "ipopt.acceptable_tol": 1e-6, "ipopt.max_iter": 500}
 

@@ -346,8 +346,8 @@ def _attempt(problem, solver, retry, guard, guess, x0, current, label, attempts)
 def _refined(scenario, problem, solution, solver, guard, x0, current, attempts) -> tuple[DockingProblem, Solution]:
     """The plan, or, if its path between the nodes (the constraints hold at the nodes) takes the hull
     through the wall, the plan solved again on 50 % more intervals from it; if it leaves the alignment
-    corridor, solved again from it with that bound tightened at the nodes by 1.5 times the excess (the
-    bulge between the nodes stays about the same). Up to twice."""
+    corridor, solved again from it with that bound tightened at the nodes by 1.5 times the excess and 1 %
+    (the bulge between the nodes stays about the same). Up to twice."""
     from .verify import plan_report, resampled
 
     for _ in range(_REFINEMENTS):
@@ -358,7 +358,7 @@ def _refined(scenario, problem, solution, solver, guard, x0, current, attempts) 
             why = f"N = {N} (the path crossed the wall between the nodes)"
         elif report.corridor_excess > 0:
             name = report.corridor_worst.replace(" ", "_")
-            scale[name] = scale.get(name, 1.0) * max(1.0 - 1.5 * report.corridor_excess, 0.5)
+            scale[name] = scale.get(name, 1.0) * max(1.0 - 1.5 * report.corridor_excess - 0.01, 0.5)
             why = (f"N = {N}, the {report.corridor_worst} bound at the nodes x {scale[name]:.3f} (the path left "
                    f"the alignment corridor between them by {report.corridor_excess * 100:.1f} %)")
         else:

@@ -63,22 +63,20 @@ from .layout import StageLayout
 from .scenario import Scenario, ScenarioError
 from .transcription import collocation_interval, extended_dynamics, shooting_interval, stable_interval
 
-__all__ = ["DockingProblem", "FUNNEL_CONSTRAINTS", "SOFT_WEIGHTS", "ENTRY_SPEED_MARGIN", "HULL_MISS_DEPTH"]
+__all__ = ["DockingProblem", "FUNNEL_CONSTRAINTS", "SOFT_WEIGHTS", "ENTRY_SPEED_MARGIN"]
 
 #: The forms of the funnel constraint (module docstring).
 FUNNEL_CONSTRAINTS = ("keep-out", "wall")
 
 _REGULARISATION = 1e-3
 _EPS_RPM = 10.0
-#: m: a hull point this far into the wall (keep-out form; about as far in the wall form, whose constraint
-#: is the penetration times the wall's ~1 m thickness) costs a soft re-plan one terminal weight, as a
-#: terminal miss does: the wall is a miss at any depth. At 1e4/m^2 (3 mm) re-plans bought 0.03 m/s of
-#: entry speed inside the capture margin (36) with a hull 3.5 cm into the wall (12 per point and node).
-HULL_MISS_DEPTH = 0.01
 #: Weights of the squared violations of a soft problem (``DockingProblem(..., soft=True)``): hull
 #: constraints [1/m^2 keep-out, 1/m^4 wall], corridor [1/rad^4, s^4/m^4], terminal (relative to each tolerance;
-#: the entry speed beyond ``speed_max`` relative to :data:`ENTRY_SPEED_MARGIN`)
-SOFT_WEIGHTS = {"hull": 1e2 / HULL_MISS_DEPTH ** 2, "corridor": 1e6, "terminal": 1e2}
+#: the entry speed beyond ``speed_max`` relative to :data:`ENTRY_SPEED_MARGIN`). The hull's 1e4/m^2 prices a
+#: point 10 cm in the wall as one terminal miss. 1e6 (1 cm) was measured: of the four D5 runs whose re-plans
+#: touched the wall (15, 44, 61, 69) one more docked and one more did not, and the re-plans of D3 at 0.1 m/s
+#: took 24 iterations instead of 14 (median), the first six at the 500-iteration cap.
+SOFT_WEIGHTS = {"hull": 1e4, "corridor": 1e6, "terminal": 1e2}
 #: How far past ``terminal.speed_max`` [m/s] the dock still captures a vehicle (``DockingOutcome.captured``).
 #: A soft problem measures its entry-speed violation in this margin, not in the speed window: the other
 #: terminal tolerances have room past them before a miss (the mouth radius, the capture's heading limit),

@@ -238,10 +238,9 @@ def test_a_soft_re_plan_pays_for_entry_speed_in_the_margin_the_dock_captures_wit
     assert cost(term["speed_max"]) == pytest.approx(cost(0.5 * term["speed_max"]), rel=1e-9)  # inside: no penalty
 
 
-def test_a_soft_re_plan_pays_a_terminal_weight_for_a_hull_point_a_centimetre_in_the_wall(small):
-    """The soft stage cost of a hull in the wall is the hull weight times its points' squared penetrations,
-    and one point 1 cm in costs what a terminal miss costs: a re-plan does not buy entry speed or centring
-    with wall contact (at the former 1e4/m^2 3.5 cm in cost 12, below a 0.03 m/s fast entry's 36)."""
+def test_a_soft_re_plan_pays_for_each_hull_point_in_the_wall(small):
+    """The soft stage cost of a hull in the wall is the hull weight times its points' squared penetrations
+    [m] (the keep-out form measures them radially, in metres)."""
     soft, hard = ocp.DockingProblem(small, soft=True), ocp.DockingProblem(small)
     d = small.dock
     X = np.zeros(soft.dyn.nX)
@@ -255,8 +254,7 @@ def test_a_soft_re_plan_pays_a_terminal_weight_for_a_hull_point_a_centimetre_in_
     points = soft.geometry.hull_points(along, lateral, vertical, heading, pitch)
     depth = np.array([min(float(soft.geometry.funnel_clearance(*point)), 0.0) for point in points])
     assert np.count_nonzero(depth) >= 2  # the CB on the wall: the points ahead of it (nearer the dock) in it
-    assert penalty == pytest.approx(ocp.problem.SOFT_WEIGHTS["hull"] * np.sum(depth ** 2), rel=1e-6)
-    assert ocp.problem.SOFT_WEIGHTS["hull"] * ocp.problem.HULL_MISS_DEPTH ** 2 == ocp.problem.SOFT_WEIGHTS["terminal"]
+    assert penalty > 0 and penalty == pytest.approx(ocp.problem.SOFT_WEIGHTS["hull"] * np.sum(depth ** 2), rel=1e-6)
 
 
 def test_mpc_re_solves_within_their_iteration_budget(solutions):
