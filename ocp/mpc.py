@@ -1,7 +1,8 @@
 """Receding-horizon MPC of a docking plan: re-plan every period from the measured state, fly the periods.
 
 :func:`run_mpc` re-solves the NLP (or takes one real-time iteration, :mod:`auvsym.ocp.realtime`) every
-``period`` seconds from the measured state, warm-started from the shifted previous plan, and flies each
+``period`` seconds from the measured state, warm-started from the shifted previous plan (with a larger
+initial barrier parameter than a request's warm start, :data:`REPLAN_MU_INIT`), and flies each
 period with the TVLQR of the current plan on the plant's closed-loop engine (:func:`auvsym.ocp.verify.fly`).
 The current is not handed to the controller: it re-plans in the current estimated from the measured
 motion (:class:`auvsym.ocp.estimation.CurrentEstimator`, an EKF on the plant model, fed the flown states
@@ -34,7 +35,13 @@ from .verify import (
     tvlqr_gains,
 )
 
-__all__ = ["run_mpc"]
+__all__ = ["run_mpc", "REPLAN_MU_INIT"]
+
+#: The re-solves' initial barrier parameter. The warm start's 1e-5 (:mod:`auvsym.ocp.solve`, right for a
+#: request near its plan) leaves no room when the estimated current jumps in the first seconds: on D3
+#: (0.1 m/s at 90 deg) the first re-plans ran to IPOPT's 500-iteration cap (47 s and 15 s), 101 s of
+#: re-solving in all; from 1e-4 the longest took 4.8 s and all 28 s.
+REPLAN_MU_INIT = 1e-4
 
 
 def run_mpc(problem: DockingProblem, solution: Solution, plant: Truth | None = None, period: float = 1.0,
@@ -107,7 +114,7 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Truth | None = N
     if replanning.dyn.nX != problem.dyn.nX or replanning.scenario.dock != problem.scenario.dock:
         raise ValueError("mpc_problem must be the same vehicle model and dock as problem (another grid)")
     warm = None  # the re-solving solver, built when first needed
-    budget = None if max_iter is None else {f"{solver}.max_iter": int(max_iter)}
+    options = {f"{solver}.mu_init": REPLAN_MU_INIT, **({} if max_iter is None else {f"{solver}.max_iter": int(max_iter)})}
     # the real-time iteration's QP keeps the constraints hard; when it fails, the soft re-solve takes over
     if real_time and rti is None:
         rti = RealTimeIteration(problem if mpc_problem is None else mpc_problem)
@@ -149,7 +156,7 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Truth | None = N
             plan = _plan(replanning, shifted, step.w, step.time, step.qp_iterations)
             spent = step.qp_iterations
         else:
-            warm = Solver(replanning, solver, warm=True, options=budget) if warm is None else warm
+            warm = Solver(replanning, solver, warm=True, options=options) if warm is None else warm
             try:
                 plan = warm.solve(shifted, x0=X[:nx], a0=X[nx:], current=current)
                 elapsed, spent = plan.solve_time, plan.iterations
