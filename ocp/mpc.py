@@ -39,8 +39,8 @@ __all__ = ["run_mpc", "REPLAN_MU_INIT"]
 
 #: The re-solves' initial barrier parameter. The warm start's 1e-5 (:mod:`auvsym.ocp.solve`, right for a
 #: request near its plan) leaves no room when the estimated current jumps in the first seconds: on D3
-#: (0.1 m/s at 90 deg) the first re-plans ran to IPOPT's 500-iteration cap (47 s and 15 s), 101 s of
-#: re-solving in all; from 1e-4 the longest took 4.8 s and all 28 s.
+#: (0.1 m/s at 90 deg) the first two re-plans ran to IPOPT's 500-iteration cap, 2502 iterations in all;
+#: from 1e-4 none did, 1390 in all (at 0.2 m/s, 45 deg: a median 39 iterations instead of 92).
 REPLAN_MU_INIT = 1e-4
 
 
@@ -114,7 +114,9 @@ def run_mpc(problem: DockingProblem, solution: Solution, plant: Truth | None = N
     if replanning.dyn.nX != problem.dyn.nX or replanning.scenario.dock != problem.scenario.dock:
         raise ValueError("mpc_problem must be the same vehicle model and dock as problem (another grid)")
     warm = None  # the re-solving solver, built when first needed
-    options = {f"{solver}.mu_init": REPLAN_MU_INIT, **({} if max_iter is None else {f"{solver}.max_iter": int(max_iter)})}
+    options = {f"{solver}.mu_init": REPLAN_MU_INIT}
+    if max_iter is not None:
+        options[f"{solver}.max_iter"] = int(max_iter)
     # the real-time iteration's QP keeps the constraints hard; when it fails, the soft re-solve takes over
     if real_time and rti is None:
         rti = RealTimeIteration(problem if mpc_problem is None else mpc_problem)
