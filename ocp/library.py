@@ -43,6 +43,7 @@ import numpy as np
 from auvsym.codegen.cache import cache_dir
 from auvsym.errors import AuvsymError
 from auvsym.io import atomic_write_bytes
+from auvsym.sim.autopilots import wrap_angle
 
 from .parametric import optimum_sensitivity
 from .plan import Attempt, Plan, _problem, plan_case
@@ -144,10 +145,10 @@ class PlanLibrary:
         Returns
         -------
         numpy.ndarray, shape (M,)
-            Euclidean distance with each feature divided by :attr:`spans` (angles wrapped to [-pi, pi)).
+            Euclidean distance with each feature divided by :attr:`spans` (angles wrapped to (-pi, pi]).
         """
         d = self.features - np.asarray(features, float)
-        d[:, 1:3] = (d[:, 1:3] + math.pi) % (2 * math.pi) - math.pi
+        d[:, 1:3] = wrap_angle(d[:, 1:3])
         return np.sqrt(np.sum((d / self.spans) ** 2, axis=1))
 
     def save(self, path: str | Path) -> Path:
@@ -279,7 +280,7 @@ def start_features(problem: DockingProblem, x0: np.ndarray, current: np.ndarray)
     flow = dict(zip(problem.model.current_names, np.asarray(current, float), strict=True))
     cx, cy = flow.get("current_x", 0.0), flow.get("current_y", 0.0)
     return np.array([math.hypot(along, lateral), math.atan2(lateral, -along),
-                     (heading + math.pi) % (2 * math.pi) - math.pi, get("z") - dock["depth"], get("u"),
+                     float(wrap_angle(heading)), get("z") - dock["depth"], get("u"),
                      c * cx + s * cy, -s * cx + c * cy])
 
 
@@ -498,7 +499,7 @@ def _predicted(problem: DockingProblem, library: PlanLibrary, i: int, x0: np.nda
     lay, nx = problem.layout, problem.dyn.nx
     angles = [problem.index(n) for n in ("phi", "theta", "psi") if n in problem.dyn.state_names]
     dx = x0 - library.x0[i]
-    dx[angles] = (dx[angles] + math.pi) % (2 * math.pi) - math.pi
+    dx[angles] = wrap_angle(dx[angles])
     sensitivity = library.sensitivity[i]
     if np.all(np.isfinite(sensitivity)):
         low, high = problem.variable_bounds(None)

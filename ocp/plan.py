@@ -152,13 +152,12 @@ def _problem(scenario: Scenario, intervals: int | None = None, funnel: str = "ke
     intervals = intervals or scenario.discretisation["intervals"]
     scale = tuple(sorted((corridor_scale or {}).items()))
     key = (repr(sorted(vars(scenario).items())), intervals, funnel, point, scale)
-    problems = {k: v for k, v in _CACHE.items() if isinstance(k[0], str)}
     if key not in _CACHE:
-        if not any(k[0] == key[0] for k in problems):
-            _CACHE.clear()
         # one planning model per scenario: the horizon and the funnel form do not change it, and a second
         # model would load the vehicle, build its equations and translate them again (seconds)
-        same = [v for k, v in problems.items() if k[0] == key[0]]
+        same = [v for k, v in _CACHE.items() if isinstance(k[0], str) and k[0] == key[0]]
+        if not same:
+            _CACHE.clear()
         model = same[0].model if same else None
         with phase("build"):
             _CACHE[key] = DockingProblem(scenario, intervals=intervals, funnel=funnel, point=point, model=model,
